@@ -1,0 +1,25 @@
+import sys
+from pathlib import Path
+
+import pytest
+import torch
+
+sys.path.insert(0, str(Path(__file__).parent))  # for tests/helpers.py
+
+# the reference data shipped with the project's shared folder (sibling of the repository) or in-repo
+REFERENCE_DIRS = [Path(__file__).resolve().parents[1] / "reference",
+                  Path(__file__).resolve().parents[2] / "shared" / "reference"]
+
+
+@pytest.fixture(scope="session")
+def reference_dir() -> Path:
+    for d in REFERENCE_DIRS:
+        if d.is_dir():
+            return d
+    pytest.fail(f"reference data not found in {REFERENCE_DIRS}")
+
+
+@pytest.fixture(autouse=True)
+def _deterministic():
+    torch.manual_seed(0)
+    yield

@@ -1,0 +1,21 @@
+"""Small scenes for tests."""
+import torch
+
+from torchsph.scenes.base import Scene
+from torchsph.scenes.geometry import lattice
+from torchsph.state import Kind
+
+
+def periodic_box(n: int = 8, dim: int = 2, jitter: float = 0.1, speed: float = 0.5, effects=(),
+                 seed: int = 0, dtype=torch.float64) -> Scene:
+    """An n^d block of fluid filling a periodic unit box, jittered, with random velocities."""
+    gen = torch.Generator().manual_seed(seed)
+    dx = 1.0 / n
+    x = lattice([0.0] * dim, [1.0] * dim, dx, dtype)
+    x = x + jitter * dx * (torch.rand(x.shape, generator=gen, dtype=dtype) - 0.5)
+    v = speed * (torch.rand(x.shape, generator=gen, dtype=dtype) - 0.5)
+    rho = 1000.0 * (1.0 + 0.01 * (torch.rand(x.shape[0], generator=gen, dtype=dtype) - 0.5))
+    return Scene(name="periodic_box", dx=dx, fields={"x": x, "v": v, "rho": rho, "m": torch.full_like(rho, 1000.0 * dx ** dim)},
+                 kind=torch.full((x.shape[0],), int(Kind.FLUID), dtype=torch.long),
+                 box_lo=[0.0] * dim, box_hi=[1.0] * dim, periodic=[True] * dim, effects=tuple(effects),
+                 physics={"rho0": 1000.0, "c0": 10.0, "g": [0.0] * dim, "nu": 1e-3})

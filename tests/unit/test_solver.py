@@ -1,0 +1,104 @@
+"""The step is built from effects: only requested terms run, inputs are checked, invariants hold."""
+import pytest
+import torch
+
+from helpers import periodic_box
+from torchsph import schemes
+from torchsph.scenes import make_scene
+from torchsph.solver import Solver
+from torchsph.state import Kind
+from torchsph.terms import RateTerm
+
+
+def test_scene_without_viscosity_never_builds_or_allocates_it():
+    solver = Solver(make_scene("dam_break_2d", dx=0.1), scheme="delta_sph")
+    solver.run(t_end=0.0, max_steps=3)
+    names = {t.name for t in solver.terms}
+    assert "laminar_viscosity" not in names and "wall_ghost_velocity" not in names
+    assert "laminar_viscosity" not in solver.term_report()
+    assert "v_ghost" not in solver.state.fields
+    assert {"continuity", "pressure_force", "gravity", "density_diffusion"} <= set(solver.term_report())
+
+
+def test_viscosity_with_no_slip_walls_adds_ghost_velocity():
+    scene = make_scene("dam_break_2d", dx=0.1)
+    scene.effects = scene.effects + ("viscosity",)
+    solver = Solver(scene, scheme="wcsph", physics={"nu": 1e-3, "slip": "no_slip"})
+    solver.run(t_end=1.0, max_steps=2)
+    assert {"laminar_viscosity", "wall_ghost_velocity"} <= set(solver.term_report())
+    assert "v_ghost" in solver.state.fields
+    wall = solver.state.is_kind(Kind.WALL)
+    assert torch.isfinite(solver.state["v_ghost"][wall]).all()
+
+
+def test_wcsph_does_not_run_delta_terms():
+    solver = Solver(make_scene("dam_break_2d", dx=0.1), scheme="wcsph")
+    assert "grad_rho" not in solver.state.fields
+    assert {t.effect for t in solver.terms} == {"core", "walls", "gravity", "artificial_viscosity"}
+
+
+class NeedsTemperature(RateTerm):
+    name = "heat_conduction"
+    reads = ("T",)
+    writes = ("dT",)
+
+
+def test_missing_input_field_is_refused_with_its_name(monkeypatch):
+    monkeypatch.setitem(schemes.EFFECTS, "heat", lambda ph, walls: [NeedsTemperature()])
+    scene = make_scene("hydrostatic_tank", dx=0.1)
+    scene.effects = scene.effects + ("heat",)
+    with pytest.raises(ValueError, match=r"field 'T' is read by term 'heat_conduction' \(effect 'heat'\)"):
+        Solver(scene)
+
+
+def test_fields_not_needed_are_not_allocated():
+    scene = make_scene("hydrostatic_tank", dx=0.1)
+    scene.fields["T"] = torch.zeros(scene.n, dtype=torch.float64)  # given, but no term reads it
+    assert "T" not in Solver(scene).state.fields
+
+
+@pytest.mark.parametrize("bad, match", [
+    ({"scheme": "nope"}, "unknown scheme 'nope'"),
+    ({"kernel": "nope"}, "nope"),
+])
+def test_bad_names_are_refused(bad, match):
+    with pytest.raises(ValueError, match=match):
+        Solver(make_scene("hydrostatic_tank", dx=0.1), **bad)
+
+
+def test_bad_scene_parameters_are_refused():
+    with pytest.raises(ValueError, match="unknown scene"):
+        make_scene("nope")
+    with pytest.raises(ValueError, match="dx must be positive"):
+        make_scene("dam_break_2d", dx=-0.1)
+
+
+def test_mass_is_conserved_exactly():
+    solver = Solver(make_scene("dam_break_2d", dx=0.1), scheme="delta_sph")
+    m0 = solver.totals()["mass"].item()
+    n_fluid = int(solver.state.is_kind(Kind.FLUID).sum())
+    solver.run(t_end=10.0, max_steps=100)
+    assert solver.totals()["mass"].item() == m0
+    assert int(solver.state.is_kind(Kind.FLUID).sum()) == n_fluid
+
+
+@pytest.mark.parametrize("scheme", ["wcsph", "delta_sph"])
+@pytest.mark.parametrize("dim", [2, 3])
+def test_momentum_is_conserved_to_round_off_in_a_closed_box(scheme, dim):
+    scene = periodic_box(n=8 if dim == 2 else 5, dim=dim, effects=("viscosity",))
+    solver = Solver(scene, scheme=scheme)
+    p0 = solver.totals()["momentum"]
+    scale = (solver.state["m"].unsqueeze(-1) * solver.state["v"].abs()).sum()
+    solver.run(t_end=10.0, max_steps=50)
+    drift = (solver.totals()["momentum"] - p0).abs().max()
+    assert drift < 1e-13 * scale
+    assert solver.state["v"].std() > 0.01  # the flow did evolve
+
+
+def test_step_reports_terms_and_time():
+    solver = Solver(make_scene("hydrostatic_tank", dx=0.1))
+    solver.run(t_end=1.0, max_steps=5)
+    rep = solver.term_report()
+    assert rep["pressure_force"]["calls"] == 6  # initial evaluation + 5 steps
+    assert all(r["seconds"] >= 0 for r in rep.values())
+    assert "pressure_force" in solver.report()

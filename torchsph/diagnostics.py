@@ -1,0 +1,39 @@
+"""Conserved quantities and health checks of a state."""
+from __future__ import annotations
+
+import torch
+
+from .state import Kind, State
+
+
+class SimulationError(RuntimeError):
+    """A run became unphysical; the message names the step, time, particle count and likely cause."""
+
+
+def fluid_totals(state: State, g) -> dict[str, torch.Tensor]:
+    """Mass, linear momentum, kinetic and potential energy of the fluid (tensors, no sync)."""
+    fluid = state.is_kind(Kind.FLUID)
+    m, v, x = state["m"][fluid], state["v"][fluid], state["x"][fluid]
+    gt = torch.as_tensor(g, dtype=x.dtype, device=x.device)
+    kinetic = 0.5 * (m * v.square().sum(-1)).sum()
+    potential = -(m * (x * gt).sum(-1)).sum()
+    return {"mass": m.sum(), "momentum": (m.unsqueeze(-1) * v).sum(0), "kinetic": kinetic,
+            "potential": potential, "total": kinetic + potential}
+
+
+def check_health(state: State, lo: torch.Tensor, hi: torch.Tensor, periodic: torch.Tensor) -> None:
+    """Raise SimulationError on NaN/Inf or particles outside the box on non-periodic axes."""
+    x, v = state["x"], state["v"]
+    bad = ~(torch.isfinite(x).all(-1) & torch.isfinite(v).all(-1) & torch.isfinite(state["rho"]))
+    outside = (((x < lo) | (x > hi)) & ~periodic).any(-1)
+    n_bad, n_out = (int(c) for c in torch.stack([bad.sum(), outside.sum()]).tolist())
+    where = f"at step {state.step}, t = {state.time:.6g} s"
+    if n_bad:
+        raise SimulationError(
+            f"{n_bad} particle(s) have NaN/Inf position, velocity or density {where}; likely cause: the "
+            f"time step is too large for the sound speed or forces (lower the CFL numbers) or the "
+            f"particles clumped (tensile instability; try scheme=delta_sph)")
+    if n_out:
+        raise SimulationError(
+            f"{n_out} particle(s) left the domain {where}; likely cause: particles passed through a wall "
+            f"(wall too thin for the kernel support, or impact speed too high for the sound speed c0)")

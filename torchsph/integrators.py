@@ -1,0 +1,73 @@
+"""Time integration: kick-drift-kick leapfrog and the adaptive time step."""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Callable
+
+import torch
+
+from .state import Kind, State
+
+# fields the integrator advances and the rate that drives each
+INTEGRATED = {"x": "v", "v": "dv", "rho": "drho"}
+RATES = ("dv", "drho")
+
+
+class KickDriftKick:
+    """Leapfrog in kick-drift-kick form with one rate evaluation per step (Monaghan 2005,
+    Rep. Prog. Phys. 68, section 9):
+
+        v^{n+1/2} = v^n + dt/2 a^n,   rho^{n+1/2} = rho^n + dt/2 drho^n,   x^{n+1} = x^n + dt v^{n+1/2}
+        rates at (x^{n+1}, v^{n+1/2} + dt/2 a^n, rho^{n+1/2} + dt/2 drho^n)   [predicted end-of-step values]
+        v^{n+1} = v^{n+1/2} + dt/2 a^{n+1},   rho^{n+1} = rho^{n+1/2} + dt/2 drho^{n+1}
+
+    For forces that depend on positions only this is velocity Verlet: symplectic and time reversible.
+    Only fluid particles move; wall fields are set by the wall terms. The rates of the last
+    evaluation are kept in the state (``dv``, ``drho``) so a restarted run continues exactly.
+    """
+
+    def step(self, state: State, dt: float, evaluate: Callable[[State], State], wrap=None) -> State:
+        moving = state.is_kind(Kind.FLUID)
+        mv = moving.unsqueeze(-1).to(state["x"].dtype)
+        ms = mv.squeeze(-1)
+        half = 0.5 * dt
+        v_half = state["v"] + half * state["dv"] * mv
+        rho_half = state["rho"] + half * state["drho"] * ms
+        x_new = state["x"] + dt * v_half * mv
+        if wrap is not None:
+            x_new = wrap(x_new)
+        predicted = state.replace(fields={"x": x_new, "v": v_half + half * state["dv"] * mv,
+                                          "rho": rho_half + half * state["drho"] * ms})
+        out = evaluate(predicted)
+        v_new = v_half + half * out["dv"] * mv
+        rho_new = torch.where(moving, rho_half + half * out["drho"], out["rho"])
+        return out.replace(fields={"v": v_new, "rho": rho_new}, time=state.time + dt,
+                           step=state.step + 1, dt=dt)
+
+
+@dataclass
+class AdaptiveTimeStep:
+    """dt = min(CFL_a h / (c0 + |v|max), CFL_f sqrt(h / |a|max), CFL_v h^2 / nu) over fluid particles
+    (Monaghan 1992; Morris et al. 1997 eqs. 9-10; Adami et al. 2012 eq. 29)."""
+
+    h: float
+    c0: float
+    nu: float = 0.0
+    cfl_acoustic: float = 0.25
+    cfl_force: float = 0.25
+    cfl_viscous: float = 0.125
+    dt_max: float = math.inf
+
+    def limits(self, state: State) -> dict[str, float]:
+        fluid = state.is_kind(Kind.FLUID)
+        vmax = state["v"][fluid].norm(dim=-1).max()
+        amax = state["dv"][fluid].norm(dim=-1).max().clamp_min(1e-30)
+        both = torch.stack([self.cfl_acoustic * self.h / (self.c0 + vmax),
+                            self.cfl_force * torch.sqrt(self.h / amax)]).tolist()  # one sync per step
+        nu = float(self.nu)
+        return {"acoustic": both[0], "force": both[1],
+                "viscous": self.cfl_viscous * self.h ** 2 / nu if nu > 0 else math.inf}
+
+    def __call__(self, state: State) -> float:
+        return min(min(self.limits(state).values()), self.dt_max)

@@ -1,0 +1,557 @@
+"""Cell-list neighbour search in pure torch (CPU or GPU, any float dtype, d = 1, 2, 3).
+
+Algorithm (``find_pairs``):
+
+1. Grid.  On every axis the box is cut into ``n_k`` equal cells of size
+   ``h_k = L_k / n_k >= radius`` (slightly larger than ``radius`` by a margin that
+   covers floating point rounding of the cell coordinates).  The grid is computed
+   from the box, never from N.  On a periodic axis with fewer than 3 cells the axis
+   gets a single cell (every particle is a candidate along that axis; the
+   minimum-image distance decides), which also guarantees that no pair is reached
+   through two different wrapped offsets.  Non-periodic axes clamp the cell index
+   into ``[0, n_k - 1]``: particles outside the box land in the edge cells, which
+   keeps the search correct (clamping never separates two particles closer than
+   ``h`` by more than one cell) -- the distance check filters the rest.
+2. Sort.  Particles are sorted by linear (row-major) cell id with a stable sort.
+   Per-cell start/count come from ``bincount + cumsum`` when the number of cells
+   is moderate (dense table) or from ``searchsorted`` on the sorted ids otherwise
+   (sparse sets in huge boxes: memory stays O(N)).
+3. Half stencil.  For each particle ``p`` (in sorted order) and each cell offset
+   ``o`` of the half stencil (offsets whose first non-zero component is +1) the
+   neighbour cell gives a contiguous range of sorted particles; for the zero offset
+   only the particles after ``p`` in its own cell are taken.  Each unordered pair
+   of cells is therefore visited once and each candidate pair appears exactly once.
+   All (offset, particle) ranges are expanded at once into flat candidate lists
+   with ``repeat_interleave``/``arange`` tricks, in chunks of bounded size, so
+   memory is proportional to the number of candidates per chunk.
+4. Filter.  Candidates are kept when ``r < radius`` (strict; minimum image on
+   periodic axes) and not both excluded; indices are oriented ``i < j`` and the
+   result is sorted by ``(i, j)`` (deterministic order).  ``rij`` and ``r`` of the
+   kept pairs are then recomputed from ``x`` by gather, so they are differentiable.
+
+The same elementwise arithmetic is used by ``brute_force_pairs``, so both give
+bit-identical pair sets and geometry.
+
+``NeighbourList`` wraps this in a Verlet list: search with ``radius + skin`` and
+rebuild only when some particle moved more than ``skin / 2`` since the last build.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from dataclasses import dataclass
+from typing import List, Optional, Sequence, Tuple
+
+import torch
+from torch import Tensor
+
+__all__ = [
+    "Box",
+    "Pairs",
+    "brute_force_pairs",
+    "find_pairs",
+    "NeighbourList",
+    "cell_order",
+]
+
+# Maximum number of candidate pairs expanded at once (bounds peak memory).
+_CHUNK = 1 << 18
+
+
+# --------------------------------------------------------------------------- Box
+@dataclass(eq=False)
+class Box:
+    """Axis-aligned simulation box; ``periodic[k]`` marks periodic axes."""
+
+    lo: Tensor  # (d,)
+    hi: Tensor  # (d,)
+    periodic: Tensor  # (d,) bool
+
+    def __post_init__(self) -> None:
+        lo = torch.as_tensor(self.lo)
+        if not lo.is_floating_point():
+            lo = lo.to(torch.get_default_dtype())
+        hi = torch.as_tensor(self.hi, device=lo.device)
+        if not hi.is_floating_point():
+            hi = hi.to(lo.dtype)
+        per = torch.as_tensor(self.periodic, device=lo.device).to(torch.bool)
+        if lo.dim() != 1 or hi.shape != lo.shape:
+            raise ValueError("Box.lo and Box.hi must be 1-D tensors of equal length d")
+        if per.dim() == 0:
+            per = per.expand(lo.shape).clone()
+        if per.shape != lo.shape:
+            raise ValueError("Box.periodic must have shape (d,)")
+        if not 1 <= lo.numel() <= 3:
+            raise ValueError("Box dimension must be 1, 2 or 3")
+        self.lo, self.hi, self.periodic = lo, hi, per
+        self._host_key = None
+        self._host_val = None
+
+    @classmethod
+    def from_bounds(cls, lo, hi, periodic=None, device=None, dtype=None) -> "Box":
+        lo_t = torch.as_tensor(lo, device=device)
+        if dtype is None:
+            dtype = lo_t.dtype if lo_t.is_floating_point() else torch.get_default_dtype()
+        lo_t = lo_t.to(dtype=dtype).reshape(-1)
+        hi_t = torch.as_tensor(hi, device=lo_t.device).to(dtype=dtype).reshape(-1)
+        if periodic is None:
+            per = torch.zeros(lo_t.shape, dtype=torch.bool, device=lo_t.device)
+        else:
+            per = torch.as_tensor(periodic, device=lo_t.device).to(torch.bool)
+            if per.dim() == 0:
+                per = per.expand(lo_t.shape).clone()
+        return cls(lo_t, hi_t, per)
+
+    @property
+    def dim(self) -> int:
+        return self.lo.numel()
+
+    @property
+    def lengths(self) -> Tensor:
+        return self.hi - self.lo
+
+    def _host(self) -> Tuple[List[float], List[float], List[bool]]:
+        """Python copies of lo/hi/periodic (one device sync, cached until the tensors change)."""
+        key = (
+            id(self.lo), self.lo._version,
+            id(self.hi), self.hi._version,
+            id(self.periodic), self.periodic._version,
+        )
+        if key != self._host_key:
+            lo = self.lo.detach().double().cpu().tolist()
+            hi = self.hi.detach().double().cpu().tolist()
+            per = [bool(p) for p in self.periodic.cpu().tolist()]
+            self._host_key, self._host_val = key, (lo, hi, per)
+        return self._host_val
+
+    def _lengths_like(self, t: Tensor) -> Tensor:
+        """Box lengths in t's dtype/device, 1 on non-periodic axes (safe divisor)."""
+        L = (self.hi - self.lo).detach().to(device=t.device, dtype=t.dtype)
+        per = self.periodic.to(t.device)
+        return torch.where(per, L, torch.ones_like(L))
+
+    def minimum_image(self, dx: Tensor) -> Tensor:
+        """Wrap differences (..., d) on periodic axes into [-L/2, L/2)."""
+        per_h = self._host()[2]
+        if not any(per_h):
+            return dx
+        L = self._lengths_like(dx)
+        pf = self.periodic.to(device=dx.device, dtype=dx.dtype)
+        # integer image shift, treated as a constant (zero gradient anyway)
+        k = torch.floor(dx.detach() / L + 0.5) * pf
+        return dx - k * L
+
+    def wrap(self, x: Tensor) -> Tensor:
+        """Put positions (..., d) back into [lo, hi) on periodic axes."""
+        per_h = self._host()[2]
+        if not any(per_h):
+            return x
+        lo = self.lo.to(device=x.device, dtype=x.dtype)
+        hi = self.hi.to(device=x.device, dtype=x.dtype)
+        L = self._lengths_like(x)
+        y = torch.remainder(x - lo, L)
+        y = torch.where(y >= L, y - L, y)
+        w = lo + y
+        w = torch.where(w >= hi, lo.expand_as(w), w)
+        return torch.where(self.periodic.to(x.device), w, x)
+
+
+# ------------------------------------------------------------------------- Pairs
+@dataclass(eq=False)
+class Pairs:
+    """Half pair list: each unordered pair once, i < j, sorted by (i, j)."""
+
+    i: Tensor  # (P,) int64
+    j: Tensor  # (P,) int64
+    rij: Tensor  # (P, d) x_i - x_j, minimum image on periodic axes (differentiable)
+    r: Tensor  # (P,) |rij| (differentiable)
+    n: int  # number of particles
+
+    @property
+    def count(self) -> int:
+        return int(self.i.numel())
+
+
+# ---------------------------------------------------------------------- geometry
+def _norm(d: Tensor) -> Tensor:
+    """|d| over the last axis with a fixed, explicit summation order (bit-reproducible)."""
+    s = d[..., 0] * d[..., 0]
+    for k in range(1, d.shape[-1]):
+        s = s + d[..., k] * d[..., k]
+    return torch.sqrt(s)
+
+
+def _geometry(x: Tensor, i: Tensor, j: Tensor, box: Box) -> Tuple[Tensor, Tensor]:
+    """rij = x_i - x_j (minimum image), r = |rij|; gathered from x (keeps autograd).
+
+    Column-wise gathers (faster than row gathers on CPU); the arithmetic is the same,
+    element by element, as in ``Box.minimum_image`` and in the search filter."""
+    per = box._host()[2]
+    L = box._lengths_like(x) if any(per) else None
+    cols = []
+    for k in range(x.shape[1]):
+        xk = x.select(1, k)
+        dk = xk.index_select(0, i) - xk.index_select(0, j)
+        if per[k]:
+            dk = dk - torch.floor(dk.detach() / L[k] + 0.5) * L[k]
+        cols.append(dk)
+    r2 = cols[0] * cols[0]
+    for dk in cols[1:]:
+        r2 = r2 + dk * dk
+    return torch.stack(cols, 1), torch.sqrt(r2)
+
+
+def _sort_pairs(i: Tensor, j: Tensor, n: int) -> Tuple[Tensor, Tensor]:
+    """Sort unique pairs by (i, j) via one sort of the keys i * n + j."""
+    key = torch.sort(i * n + j, stable=True)[0]
+    ii = torch.div(key, n, rounding_mode="floor")
+    return ii, key - ii * n
+
+
+def _empty_pairs(x: Tensor, n: int) -> Pairs:
+    e = torch.zeros(0, dtype=torch.long, device=x.device)
+    rij = x.index_select(0, e) - x.index_select(0, e)  # (0, d), still attached to x
+    return Pairs(e, e.clone(), rij, _norm(rij), n)
+
+
+def _check(x: Tensor, box: Box, exclude: Optional[Tensor]) -> None:
+    if x.dim() != 2 or x.shape[1] != box.dim:
+        raise ValueError(f"x must have shape (N, {box.dim}), got {tuple(x.shape)}")
+    if exclude is not None and exclude.shape != (x.shape[0],):
+        raise ValueError("exclude must have shape (N,)")
+
+
+# ------------------------------------------------------------------ brute force
+def brute_force_pairs(x: Tensor, radius: float, box: Box, exclude: Optional[Tensor] = None) -> Pairs:
+    """O(N^2) reference: all pairs i < j with r < radius (tiny systems / tests only)."""
+    _check(x, box, exclude)
+    n = x.shape[0]
+    radius = float(radius)
+    if n < 2 or radius <= 0:
+        return _empty_pairs(x, n)
+    i, j = torch.triu_indices(n, n, offset=1, device=x.device)
+    with torch.no_grad():
+        _, r = _geometry(x.detach(), i, j, box)
+        keep = r < radius
+        if exclude is not None:
+            ex = exclude.to(device=x.device, dtype=torch.bool)
+            keep &= ~(ex[i] & ex[j])
+        i, j = i[keep], j[keep]
+    rij, r = _geometry(x, i, j, box)
+    return Pairs(i, j, rij, r, n)
+
+
+# --------------------------------------------------------------------- the grid
+# Cells per radius on each axis (stencil reach): cells of size >= radius / _SUB and
+# offsets in [-_SUB, _SUB]^d.  Finer cells examine fewer candidates per true pair
+# (2-D: ~2.1 vs ~3 candidates/pair) at the price of more stencil offsets.
+_SUB = {1: 2, 2: 2, 3: 2}
+
+
+@dataclass
+class _Grid:
+    lo: List[float]  # grid origin per axis
+    h: List[float]  # cell size per axis
+    n: List[int]  # cells per axis
+    s: List[int]  # stencil reach per axis (0 when the axis has one cell)
+    periodic: List[bool]
+
+    @property
+    def total(self) -> int:
+        return math.prod(self.n)
+
+    @property
+    def strides(self) -> List[int]:
+        d = len(self.n)
+        st = [1] * d
+        for k in range(d - 2, -1, -1):
+            st[k] = st[k + 1] * self.n[k + 1]
+        return st
+
+
+def _make_grid(x: Tensor, box: Box, cell: float, sub: int = 1) -> _Grid:
+    """Grid from the box bounds with cells >= cell / sub (plus a rounding margin)."""
+    lo_h, hi_h, per_h = box._host()
+    d = len(lo_h)
+    eps = torch.finfo(x.dtype).eps if x.is_floating_point() else 2.0 ** -52
+    cap = 2 ** (62 // d)  # keeps the linear cell id inside int64
+    lo_g, h_g, n_g, s_g = [], [], [], []
+    ext = None
+    for k in range(d):
+        lo, hi, per = lo_h[k], hi_h[k], per_h[k]
+        if per:
+            if not (math.isfinite(lo) and math.isfinite(hi) and hi > lo):
+                raise ValueError("periodic axes need finite bounds with hi > lo")
+        elif not (math.isfinite(lo) and math.isfinite(hi)) and x.shape[0] > 0:
+            # unbounded non-periodic axis: span the particles instead (one sync)
+            if ext is None:
+                xd = x.detach()
+                ext = torch.stack([xd.min(0).values, xd.max(0).values]).double().cpu().tolist()
+            lo = lo if math.isfinite(lo) else ext[0][k]
+            hi = hi if math.isfinite(hi) else ext[1][k]
+        L = hi - lo
+        n, s = 1, 0
+        if math.isfinite(L) and L > 0:
+            # margin: rounding of (x - lo) / h is ~eps * max|x| / h cell units and
+            # distances across a periodic boundary carry ~eps * L absolute error
+            scale = max(abs(lo), abs(hi), L)
+            margin = 8.0 * eps * (scale / cell + 2.0)
+            for s in range(max(1, sub), 0, -1):
+                n = int(math.floor(L * s / (cell * (1.0 + margin))))
+                n = max(1, min(n, cap))
+                # periodic: offsets -s..s must hit distinct cells (no double counting)
+                if not per or n >= 2 * s + 1:
+                    break
+            if per and n < 2 * s + 1:
+                n = 1
+            s = min(s, n - 1)
+        lo_g.append(lo if math.isfinite(lo) else 0.0)
+        h_g.append(L / n if (math.isfinite(L) and L > 0) else 1.0)
+        n_g.append(n)
+        s_g.append(s)
+    return _Grid(lo_g, h_g, n_g, s_g, list(per_h))
+
+
+def _cell_coords(x: Tensor, g: _Grid, box: Box) -> Tensor:
+    """(N, d) int64 cell coordinates (wrapped on periodic axes, clamped elsewhere)."""
+    cols = []
+    Lt = box._lengths_like(x)
+    for k in range(len(g.n)):
+        if g.n[k] == 1:
+            cols.append(torch.zeros(x.shape[0], dtype=torch.long, device=x.device))
+            continue
+        y = x[:, k] - g.lo[k]
+        if g.periodic[k]:
+            y = torch.remainder(y, Lt[k])
+        c = torch.floor(y / g.h[k]).clamp_(0, g.n[k] - 1)
+        cols.append(c.to(torch.long))
+    return torch.stack(cols, 1)
+
+
+def _linear_id(c: Tensor, g: _Grid) -> Tensor:
+    st = g.strides
+    cid = c[:, 0] * st[0]
+    for k in range(1, len(st)):
+        cid = cid + c[:, k] * st[k]
+    return cid
+
+
+def _half_stencil(g: _Grid) -> List[Tuple[int, ...]]:
+    """Non-zero offsets whose first non-zero component is positive."""
+    axes = [range(-sk, sk + 1) for sk in g.s]
+    out = []
+    for o in itertools.product(*axes):
+        nz = [v for v in o if v != 0]
+        if nz and nz[0] > 0:
+            out.append(o)
+    return out
+
+
+# ------------------------------------------------------------------ cell search
+def _cell_search(
+    x: Tensor, radius: float, box: Box, exclude: Optional[Tensor] = None, chunk: Optional[int] = None
+) -> Tuple[Tensor, Tensor, int]:
+    """Half-list indices (i, j), sorted by (i, j), with r < radius; plus #candidates examined."""
+    _check(x, box, exclude)
+    x = x.detach()
+    n, d = x.shape
+    dev = x.device
+    radius = float(radius)
+    empty = torch.zeros(0, dtype=torch.long, device=dev)
+    if n < 2 or radius <= 0:
+        return empty, empty.clone(), 0
+    if chunk is None:
+        # small chunks keep CPU temporaries in cache / off the mmap path
+        chunk = (1 << 22) if dev.type != "cpu" else (1 << 18)
+
+    g = _make_grid(x, box, radius, _SUB[d])
+    coords = _cell_coords(x, g, box)
+    cid = _linear_id(coords, g)
+    cs, order = torch.sort(cid, stable=True)
+    cc = coords.index_select(0, order)  # sorted cell coordinates
+    xs = x.index_select(0, order)  # sorted positions
+    exs = None
+    if exclude is not None:
+        exs = exclude.to(device=dev, dtype=torch.bool).index_select(0, order)
+
+    T = g.total
+    dense = T <= 8 * n + (1 << 16)
+    if dense:
+        tab_cnt = torch.bincount(cs, minlength=T)
+        tab_start = torch.cumsum(tab_cnt, 0) - tab_cnt
+        own_end = tab_start.index_select(0, cs) + tab_cnt.index_select(0, cs)
+    else:
+        own_end = torch.searchsorted(cs, cs, right=True)
+
+    ar = torch.arange(n, device=dev)
+    starts = [ar + 1]
+    counts = [own_end - (ar + 1)]  # zero offset: later particles of the own cell
+    strides = g.strides
+    for o in _half_stencil(g):
+        valid = None
+        nc = None
+        for k, ok in enumerate(o):
+            ck = cc[:, k]
+            if ok != 0:
+                ck = ck + ok
+                if g.periodic[k]:
+                    ck = torch.where(ck >= g.n[k], ck - g.n[k], ck)
+                    ck = torch.where(ck < 0, ck + g.n[k], ck)
+                else:
+                    vk = (ck >= 0) & (ck < g.n[k])
+                    valid = vk if valid is None else valid & vk
+            term = ck * strides[k] if strides[k] != 1 else ck
+            nc = term if nc is None else nc + term
+        if dense:
+            if valid is not None:
+                nc = torch.where(valid, nc, torch.zeros_like(nc))
+            st = tab_start.index_select(0, nc)
+            ct = tab_cnt.index_select(0, nc)
+        else:
+            st = torch.searchsorted(cs, nc)
+            ct = torch.searchsorted(cs, nc, right=True) - st
+        if valid is not None:
+            ct = torch.where(valid, ct, torch.zeros_like(ct))
+        starts.append(st)
+        counts.append(ct)
+
+    # all (offset, particle) ranges, flattened: candidate q runs over [st, st + ct)
+    st_all = torch.cat(starts)
+    ct_all = torch.cat(counts)
+    del starts, counts
+    cum = torch.cumsum(ct_all, 0)
+    total = int(cum[-1])  # host sync: size of the candidate list
+    if total == 0:
+        return empty, empty.clone(), 0
+    m = ct_all.numel()
+    if total <= chunk:
+        bounds = [0, m]
+    else:
+        targets = torch.arange(1, (total + chunk - 1) // chunk, device=dev) * chunk
+        inner = torch.searchsorted(cum, targets, right=True).tolist()
+        bounds = sorted(set([0] + inner + [m]))
+    bounds_cum = [0] + cum.index_select(0, torch.tensor(bounds[1:], device=dev) - 1).tolist()
+
+    # Orientation matters only for the floor() tie of the minimum image at |dx| = L/2,
+    # which can pass the cut only on periodic axes collapsed to one cell.
+    orient = any(p and nk == 1 for p, nk in zip(g.periodic, g.n))
+    Lt = box._lengths_like(x)
+    per_axes = [k for k in range(d) if g.periodic[k]]
+    ixs = torch.int32 if (n < 2**31 and m < 2**31) else torch.long
+    src_cols = [xs[:, k].contiguous() for k in range(d)]
+    if orient:
+        src_cols = [x[:, k].contiguous() for k in range(d)]
+    order_i = order.to(ixs)
+    src_particle = ar.to(ixs).repeat(m // n)
+    excl_cum = cum - ct_all
+
+    I, J = [], []
+    for c0, c1, base, top in zip(bounds[:-1], bounds[1:], bounds_cum[:-1], bounds_cum[1:]):
+        size = top - base
+        if size == 0:
+            continue
+        cnt = ct_all[c0:c1]
+        ci = torch.int32 if size < 2**31 else torch.long
+        rep = torch.repeat_interleave(torch.arange(c0, c1, device=dev, dtype=ixs), cnt, output_size=size)
+        p = src_particle.index_select(0, rep)
+        shift = (st_all[c0:c1] - (excl_cum[c0:c1] - base)).to(ci)
+        q = shift.index_select(0, rep - c0) + torch.arange(size, device=dev, dtype=ci)
+        if orient:
+            oa, ob = order_i.index_select(0, p), order_i.index_select(0, q)
+            pa, pb = torch.minimum(oa, ob), torch.maximum(oa, ob)
+        else:
+            pa, pb = p, q
+        r2 = None
+        for k in range(d):
+            dk = src_cols[k].index_select(0, pa) - src_cols[k].index_select(0, pb)
+            if k in per_axes:
+                dk = dk - torch.floor(dk / Lt[k] + 0.5) * Lt[k]
+            r2 = dk * dk if r2 is None else r2 + dk * dk
+        keep = torch.sqrt(r2) < radius
+        if exs is not None:
+            keep &= ~(exs.index_select(0, p) & exs.index_select(0, q))
+        sel = torch.nonzero(keep).squeeze(1)
+        oa = order.index_select(0, p.index_select(0, sel))
+        ob = order.index_select(0, q.index_select(0, sel))
+        I.append(torch.minimum(oa, ob))
+        J.append(torch.maximum(oa, ob))
+
+    if not I:
+        return empty, empty.clone(), total
+    i, j = _sort_pairs(torch.cat(I), torch.cat(J), n)
+    return i, j, total
+
+
+def find_pairs(x: Tensor, radius: float, box: Box, exclude: Optional[Tensor] = None) -> Pairs:
+    """All pairs i < j with r < radius (minimum image), sorted by (i, j); cell-list search."""
+    i, j, _ = _cell_search(x, radius, box, exclude)
+    if i.numel() == 0:
+        return _empty_pairs(x, x.shape[0])
+    rij, r = _geometry(x, i, j, box)
+    return Pairs(i, j, rij, r, x.shape[0])
+
+
+def cell_order(x: Tensor, box: Box, cell_size: float) -> Tensor:
+    """Permutation that sorts particles by (row-major) cell id; ``x[perm]`` is cell-ordered."""
+    if x.shape[0] == 0:
+        return torch.zeros(0, dtype=torch.long, device=x.device)
+    x = x.detach()
+    g = _make_grid(x, box, float(cell_size), 1)
+    cid = _linear_id(_cell_coords(x, g, box), g)
+    return torch.sort(cid, stable=True)[1]
+
+
+# --------------------------------------------------------------- Verlet list
+class NeighbourList:
+    """Verlet list: search with radius + skin, rebuild only when some particle moved more
+    than skin/2 since the last build (minimum-image displacement)."""
+
+    def __init__(self, radius: float, box: Box, skin: float = 0.0, exclude: Optional[Tensor] = None):
+        self.radius = float(radius)
+        self.skin = float(skin)
+        if self.skin < 0:
+            raise ValueError("skin must be >= 0")
+        self.box = box
+        self._exclude = exclude
+        self.n_builds = 0
+        self.last_candidates = 0  # candidate pairs examined by the last build
+        self._x_ref: Optional[Tensor] = None
+        self._i: Optional[Tensor] = None
+        self._j: Optional[Tensor] = None
+
+    @property
+    def exclude(self) -> Optional[Tensor]:
+        return self._exclude
+
+    @exclude.setter
+    def exclude(self, value: Optional[Tensor]) -> None:
+        self._exclude = value
+        self.invalidate()
+
+    def invalidate(self) -> None:
+        """Force a rebuild on the next call."""
+        self._x_ref = None
+
+    def _needs_rebuild(self, x: Tensor) -> bool:
+        ref = self._x_ref
+        if ref is None or ref.shape != x.shape or ref.device != x.device or ref.dtype != x.dtype:
+            return True
+        disp = self.box.minimum_image(x.detach() - ref)
+        d2 = (disp * disp).sum(-1).max()
+        # one scalar host sync per call (acceptable: decides whether to rebuild)
+        return bool(d2.item() > (0.5 * self.skin) ** 2)
+
+    def pairs(self, x: Tensor) -> Pairs:
+        """Candidate pairs (r < radius + skin at build time), rij/r from the current x."""
+        n = x.shape[0]
+        if self._needs_rebuild(x):
+            self._i, self._j, self.last_candidates = _cell_search(
+                x.detach(), self.radius + self.skin, self.box, self._exclude
+            )
+            self._x_ref = x.detach().clone()
+            self.n_builds += 1
+        if self._i.numel() == 0:
+            return _empty_pairs(x, n)
+        rij, r = _geometry(x, self._i, self._j, self.box)
+        return Pairs(self._i, self._j, rij, r, n)

@@ -1,0 +1,184 @@
+"""Pair sums by scatter-add and the usual SPH operator forms.
+
+Pairs are a half list (i < j), so each pair quantity is computed once and scattered to both
+ends: `scatter(n, pairs, to_i, to_j)` is the discrete sum over neighbours of the review's
+eqs. (2)-(3), f_i = sum_j f_ij, done with `index_add` (no Python loop over pairs).
+
+`PairCache` evaluates pair quantities (W, dW/dr, grad W, gathered fields ...) on first request and
+shares them between the terms of a step, so a quantity no term asks for is never computed.
+"""
+from __future__ import annotations
+
+from typing import Callable
+
+import torch
+from torch import Tensor
+
+from .kernels import Kernel
+from .neighbours import Pairs
+from .state import Kind, State
+
+
+def scatter(n: int, pairs: Pairs, to_i: Tensor, to_j: Tensor) -> Tensor:
+    """out[i] += to_i and out[j] += to_j for every pair; shapes (P, ...) -> (n, ...)."""
+    out = torch.zeros((n,) + to_i.shape[1:], dtype=to_i.dtype, device=to_i.device)
+    return out.index_add(0, pairs.i, to_i).index_add(0, pairs.j, to_j)
+
+
+def dot(a: Tensor, b: Tensor) -> Tensor:
+    """Row-wise dot product over the last (spatial) axis, (..., d) x (..., d) -> (...).
+    Summed over the d components explicitly: eager reductions over a tiny last axis are slow."""
+    out = a[..., 0] * b[..., 0]
+    for k in range(1, a.shape[-1]):
+        out = out + a[..., k] * b[..., k]
+    return out
+
+
+def outer(a: Tensor, b: Tensor) -> Tensor:
+    """Batched outer product (P, d) x (P, d) -> (P, d, d)."""
+    return a.unsqueeze(-1) * b.unsqueeze(-2)
+
+
+def _bcast(t: Tensor, like: Tensor) -> Tensor:
+    """Append singleton dims to a per-pair scalar so it multiplies a (P, ...) tensor."""
+    return t.reshape(t.shape + (1,) * (like.dim() - t.dim()))
+
+
+class PairCache:
+    """Pair quantities computed lazily from a dependency table and shared across terms.
+
+    `cache["gradW"]` evaluates the kernel gradient on first use; `cache.gather("rho")` returns
+    (rho_i, rho_j); `cache.computed` lists what was evaluated (tests assert on it).
+    """
+
+    def __init__(self, pairs: Pairs, state: State, kernel: Kernel, h: float):
+        self.pairs, self.state, self.kernel, self.h = pairs, state, kernel, h
+        self._values: dict[str, Tensor] = {}
+        self._gathered: dict[str, tuple[Tensor, Tensor]] = {}
+
+    # name -> recipe; each recipe may ask the cache for what it depends on
+    RECIPES: dict[str, Callable[["PairCache"], Tensor]] = {
+        "W": lambda c: c.kernel.w(c.pairs.r, c.h),
+        "dWdr": lambda c: c.kernel.dw_dr(c.pairs.r, c.h),
+        # F_ij = (dW/dr) / |r_ij|, so grad_i W_ij = F_ij r_ij; pairs never have r = 0 (no self pairs)
+        "F": lambda c: c["dWdr"] / c.pairs.r.clamp_min(1e-30),
+        "gradW": lambda c: c["F"].unsqueeze(-1) * c.pairs.rij,
+        "r2eta": lambda c: c.pairs.r.square() + 0.01 * c.h ** 2,  # |r|^2 + eta^2 (Monaghan 1992)
+        "fluid_fluid": lambda c: (c.gather_kind(Kind.FLUID)[0] & c.gather_kind(Kind.FLUID)[1]),
+    }
+
+    def __getitem__(self, name: str) -> Tensor:
+        if name not in self._values:
+            self._values[name] = self.RECIPES[name](self)
+        return self._values[name]
+
+    def refresh(self, state: State, changed) -> None:
+        """A set term replaced some fields: drop their stale gathers."""
+        self.state = state
+        for name in changed:
+            self._gathered.pop(name, None)
+            self._values.pop(f"{name}_ij", None)
+            self._values.pop(f"{name}_ij.r", None)
+
+    def gather(self, field: str) -> tuple[Tensor, Tensor]:
+        """(f_i, f_j) for a particle field, gathered once per step."""
+        if field not in self._gathered:
+            f = self.state[field]
+            self._gathered[field] = (f[self.pairs.i], f[self.pairs.j])
+        return self._gathered[field]
+
+    def difference(self, field: str) -> Tensor:
+        """f_i - f_j for a particle field (cached as "<field>_ij")."""
+        key = f"{field}_ij"
+        if key not in self._values:
+            f_i, f_j = self.gather(field)
+            self._values[key] = f_i - f_j
+        return self._values[key]
+
+    def difference_along_r(self, field: str) -> Tensor:
+        """(f_i - f_j) . r_ij for a vector field (cached)."""
+        key = f"{field}_ij.r"
+        if key not in self._values:
+            self._values[key] = dot(self.difference(field), self.pairs.rij)
+        return self._values[key]
+
+    def gather_kind(self, kind: Kind) -> tuple[Tensor, Tensor]:
+        key = f"kind={int(kind)}"
+        if key not in self._gathered:
+            mask = self.state.is_kind(kind)
+            self._gathered[key] = (mask[self.pairs.i], mask[self.pairs.j])
+        return self._gathered[key]
+
+    @property
+    def computed(self) -> set[str]:
+        return set(self._values) | set(self._gathered)
+
+
+# ---- operator forms (Xu et al. 2023 review, section 2.1; Monaghan 2005 Rep. Prog. Phys. 68) ----
+# volumes V_j = m_j / rho_j; grad W is grad_i W_ij, so grad_j W_ji = -grad_i W_ij.
+
+def interpolate(f: Tensor, volume: Tensor, cache: PairCache, with_self: bool = True) -> Tensor:
+    """<f>_i = sum_j V_j f_j W_ij (review eq. 2), including the self term W(0) when asked."""
+    p, w = cache.pairs, cache["W"]
+    fi, fj = f[p.i], f[p.j]
+    out = scatter(f.shape[0], p, _bcast(volume[p.j] * w, fj) * fj, _bcast(volume[p.i] * w, fi) * fi)
+    if with_self:
+        w0 = cache.kernel.w(torch.zeros((), dtype=w.dtype, device=w.device), cache.h)
+        out = out + _bcast(volume * w0, f) * f
+    return out
+
+
+def _times_grad(df: Tensor, g: Tensor) -> Tensor:
+    """df (P,) or (P, k) times grad W (P, d) -> (P, d) or (P, k, d)."""
+    return df.unsqueeze(-1) * (g if df.dim() == 1 else g.unsqueeze(1))
+
+
+def gradient_difference(f: Tensor, volume: Tensor, cache: PairCache) -> Tensor:
+    """<grad f>_i = sum_j V_j (f_j - f_i) grad_i W_ij: exact for constants (review eq. 3, difference form).
+
+    f (N,) gives (N, d); f (N, k) gives the Jacobian (N, k, d) with [a, b] = d f_a / d x_b.
+    """
+    p = cache.pairs
+    term = _times_grad(f[p.j] - f[p.i], cache["gradW"])
+    # the j side sees (f_i - f_j) grad_j W_ji = (f_j - f_i) grad_i W_ij: same sign, its own volume
+    return scatter(f.shape[0], p, _bcast(volume[p.j], term) * term, _bcast(volume[p.i], term) * term)
+
+
+def gradient_symmetric(f: Tensor, rho: Tensor, mass: Tensor, cache: PairCache) -> Tensor:
+    """<grad f>_i = rho_i sum_j m_j (f_i/rho_i^2 + f_j/rho_j^2) grad_i W_ij: the momentum-conserving form."""
+    p, g = cache.pairs, cache["gradW"]
+    s = (f[p.i] / rho[p.i] ** 2 + f[p.j] / rho[p.j] ** 2).unsqueeze(-1) * g
+    return rho.unsqueeze(-1) * scatter(f.shape[0], p, mass[p.j].unsqueeze(-1) * s, -mass[p.i].unsqueeze(-1) * s)
+
+
+def divergence_difference(u: Tensor, volume: Tensor, cache: PairCache) -> Tensor:
+    """<div u>_i = sum_j V_j (u_j - u_i) . grad_i W_ij."""
+    p = cache.pairs
+    s = dot(u[p.j] - u[p.i], cache["gradW"])
+    return scatter(u.shape[0], p, volume[p.j] * s, volume[p.i] * s)
+
+
+def laplacian_morris(f: Tensor, volume: Tensor, cache: PairCache) -> Tensor:
+    """<lap f>_i = 2 sum_j V_j (f_i - f_j) r_ij . grad_i W_ij / (|r_ij|^2 + eta^2) (Morris, Fox & Zhu 1997, eq. 10)."""
+    p = cache.pairs
+    s = 2.0 * cache["F"] * p.r.square() / cache["r2eta"]  # r_ij . grad_i W_ij = F_ij |r_ij|^2
+    df = f[p.i] - f[p.j]
+    term = _bcast(s, df) * df
+    return scatter(f.shape[0], p, _bcast(volume[p.j], term) * term, -_bcast(volume[p.i], term) * term)
+
+
+def small_adjugate(m: Tensor) -> tuple[Tensor, Tensor]:
+    """Adjugate and determinant of a batch of 1x1, 2x2 or 3x3 matrices (..., d, d), so that
+    inv(m) = adj / det: far cheaper than batched LAPACK for tiny systems, and differentiable.
+    Callers divide by a determinant they have made safe, so singular systems give no NaN gradients."""
+    d = m.shape[-1]
+    if d == 1:
+        return torch.ones_like(m), m[..., 0, 0]
+    if d == 2:
+        a, b, c, e = m[..., 0, 0], m[..., 0, 1], m[..., 1, 0], m[..., 1, 1]
+        adj = torch.stack([torch.stack([e, -b], -1), torch.stack([-c, a], -1)], -2)
+        return adj, a * e - b * c
+    adj = torch.stack([torch.cross(m[..., 1, :], m[..., 2, :], dim=-1),
+                       torch.cross(m[..., 2, :], m[..., 0, :], dim=-1),
+                       torch.cross(m[..., 0, :], m[..., 1, :], dim=-1)], -1)
+    return adj, (m[..., 0, :] * adj[..., :, 0]).sum(-1)

@@ -1,0 +1,14 @@
+"""Scenes: geometry builders and named initial conditions."""
+from .base import Scene
+from .fluids import dam_break, dam_break_2d, dam_break_3d, hydrostatic_tank
+
+SCENES = {"hydrostatic_tank": hydrostatic_tank, "dam_break_2d": dam_break_2d, "dam_break_3d": dam_break_3d}
+
+
+def make_scene(name: str, **params) -> Scene:
+    if name not in SCENES:
+        raise ValueError(f"unknown scene {name!r}; available scenes: {sorted(SCENES)}")
+    return SCENES[name](**params)
+
+
+__all__ = ["Scene", "SCENES", "make_scene", "hydrostatic_tank", "dam_break", "dam_break_2d", "dam_break_3d"]

@@ -1,0 +1,54 @@
+"""What a scene is: initial particles, the box, the effects it needs and its reference scales."""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Sequence
+
+import torch
+from torch import Tensor
+
+from ..state import Kind
+
+
+@dataclass
+class Scene:
+    """A named initial condition.
+
+    fields: initial particle fields, at least x (N, d), v (N, d), rho (N,), m (N,).
+    kind:   (N,) particle kinds (state.Kind).
+    box_lo, box_hi, periodic: the domain; particles leaving it on a non-periodic axis are an error.
+    effects: physical effects the scene needs (the scheme adds numerical ones).
+    physics: rho0, c0, g, nu, slip ... passed to schemes.Physics (h is set by the solver).
+    scales:  reference scales for non-dimensional output (length L, velocity U, time T, pressure P).
+    """
+
+    name: str
+    dx: float
+    fields: dict[str, Tensor]
+    kind: Tensor
+    box_lo: Sequence[float]
+    box_hi: Sequence[float]
+    periodic: Sequence[bool]
+    effects: tuple[str, ...]
+    physics: dict
+    scales: dict[str, float] = field(default_factory=dict)
+    t_end: float = 1.0
+
+    @property
+    def dim(self) -> int:
+        return self.fields["x"].shape[1]
+
+    @property
+    def n(self) -> int:
+        return self.kind.shape[0]
+
+    @property
+    def has_walls(self) -> bool:
+        return bool((self.kind == Kind.WALL).any())
+
+
+def assemble(parts: Sequence[tuple[Tensor, Kind]]) -> tuple[Tensor, Tensor]:
+    """Concatenate position blocks with their kinds -> (x (N, d), kind (N,))."""
+    x = torch.cat([p for p, _ in parts])
+    kind = torch.cat([torch.full((p.shape[0],), int(k), dtype=torch.long, device=p.device) for p, k in parts])
+    return x, kind

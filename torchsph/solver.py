@@ -1,0 +1,185 @@
+"""The solver: builds the step from the scene's effects, runs it, and reports what ran.
+
+    solver = Solver(make_scene("dam_break_2d", dx=0.02), scheme="delta_sph", kernel="wendland")
+    solver.run(t_end=1.0, every=0.05, on_frame=lambda s: ...)
+    print(solver.report())
+"""
+from __future__ import annotations
+
+import time
+from collections import defaultdict
+from typing import Callable, Optional
+
+import torch
+
+from .diagnostics import SimulationError, check_health, fluid_totals
+from .integrators import RATES, AdaptiveTimeStep, KickDriftKick
+from .kernels import get_kernel
+from .neighbours import Box, NeighbourList
+from .operators import PairCache
+from .scenes.base import Scene
+from .schemes import Physics, build_terms, check_inputs, effects_of
+from .state import Kind, State
+from .terms import SetTerm
+
+# default smoothing length over spacing per kernel: support of 2.6 dx (2h kernels) or 3 dx (3h kernels)
+H_OVER_DX = {"wendland": 1.3, "cubic": 1.3, "quintic": 1.0, "gaussian": 1.0}
+BASE_FIELDS = ("x", "v", "rho", "m")
+
+
+class Solver:
+    """Weakly compressible SPH on a scene.
+
+    scheme:  a name in schemes.SCHEMES; kernel: a name in kernels.KERNELS.
+    physics: overrides of the scene's physical parameters and the scheme's coefficients (schemes.Physics).
+    skin:    Verlet skin as a fraction of the kernel support (0 rebuilds the pair list every step).
+    profile: synchronise the device around each term so per-term times are exact (slower on GPU).
+    compile: fuse all terms of the step with torch.compile (dynamic pair count, compiled once);
+             per-term times are then reported as one entry.
+    """
+
+    def __init__(self, scene: Scene, scheme: str = "delta_sph", kernel: str = "wendland",
+                 h_over_dx: float | None = None, dtype=torch.float64, device="cpu", skin: float = 0.1,
+                 physics: Optional[dict] = None, cfl: Optional[dict] = None, check_every: int = 20,
+                 profile: bool = False, compile: bool = False):
+        self.scene, self.scheme_name, self.profile, self.check_every = scene, scheme, profile, check_every
+        self.device, self.dtype = torch.device(device), dtype
+        self.kernel = get_kernel(kernel, scene.dim)
+        self.h = (h_over_dx or H_OVER_DX[kernel]) * scene.dx
+        params = dict(scene.physics, **(physics or {}))
+        self.physics = Physics(h=self.h, **params)
+        self.effects = effects_of(scene.effects, scheme)
+        self.terms = build_terms(self.effects, self.physics, scene.has_walls)
+        check_inputs(self.terms, set(scene.fields))
+        self.timestep = AdaptiveTimeStep(self.h, self.physics.c0, self.physics.nu, **(cfl or {}))
+        self.integrator = KickDriftKick()
+        self.box = Box.from_bounds(scene.box_lo, scene.box_hi, scene.periodic, device=self.device, dtype=dtype)
+        self.state = self._allocate(scene)
+        support = self.kernel.support(self.h)
+        self.neighbours = NeighbourList(support, self.box, skin=skin * support,
+                                        exclude=self.state.kind != Kind.FLUID)
+        self.timings: dict[str, float] = defaultdict(float)
+        self.calls: dict[str, int] = defaultdict(int)
+        self.pair_quantities: set[str] = set()
+        self.last_pair_count = 0
+        self._compiled = torch.compile(self._apply_terms, dynamic=True) if compile else None
+        self.state = self.evaluate(self.state)
+        self.initial_totals = {k: v.detach().clone() for k, v in fluid_totals(self.state, self.physics.g).items()}
+
+    # ---- construction ----
+    @property
+    def fields(self) -> tuple[str, ...]:
+        """Every field the step reads or writes: what the state allocates, writers store, checkpoints keep."""
+        names = list(BASE_FIELDS)
+        for term in self.terms:
+            names += [n for n in term.reads + term.writes if n not in names]
+        return tuple(names)
+
+    def _allocate(self, scene: Scene) -> State:
+        needed = self.fields
+        fields = {k: v.to(device=self.device, dtype=self.dtype) for k, v in scene.fields.items() if k in needed}
+        return State(fields, scene.kind.to(self.device))
+
+    # ---- one evaluation of all terms ----
+    def _timed(self, name: str, fn, *args):
+        if self.profile and self.device.type == "cuda":
+            torch.cuda.synchronize(self.device)
+        t0 = time.perf_counter()
+        out = fn(*args)
+        if self.profile and self.device.type == "cuda":
+            torch.cuda.synchronize(self.device)
+        self.timings[name] += time.perf_counter() - t0
+        self.calls[name] += 1
+        return out
+
+    def evaluate(self, state: State) -> State:
+        """Run the set terms, then sum the rate terms; returns the state with set fields and rates."""
+        pairs = self._timed("neighbours", self.neighbours.pairs, state["x"])
+        self.last_pair_count = pairs.count
+        if self._compiled is None:
+            return self._apply_terms(state, pairs)
+        for kind in (Kind.FLUID, Kind.WALL):
+            state.is_kind(kind)  # fill the mask cache outside the compiled graph
+        return self._timed("terms (compiled)", self._compiled, state, pairs)
+
+    def _apply_terms(self, state: State, pairs) -> State:
+        cache = PairCache(pairs, state, self.kernel, self.h)
+        rates: dict[str, torch.Tensor] = {}
+        timed = self._compiled is None
+        for term in self.terms:
+            args = (state, cache if term.uses_pairs else None)
+            out = self._timed(term.name, term, *args) if timed else term(*args)
+            if isinstance(term, SetTerm):
+                state = state.replace(fields=out)
+                cache.refresh(state, out)
+            else:
+                for k, v in out.items():
+                    rates[k] = rates[k] + v if k in rates else v
+        if timed:
+            self.pair_quantities |= cache.computed
+        x = state["x"]
+        zeros = {"dv": torch.zeros_like(x), "drho": torch.zeros_like(state["rho"])}
+        return state.replace(fields={k: rates.get(k, zeros[k]) for k in RATES})
+
+    # ---- time stepping ----
+    def advance(self, state: State, dt: float) -> State:
+        wrap = self.box.wrap if bool(self.box.periodic.any()) else None
+        return self.integrator.step(state, dt, self.evaluate, wrap)
+
+    def check(self, state: State) -> None:
+        check_health(state, self.box.lo, self.box.hi, self.box.periodic)
+
+    def run(self, t_end: float, every: float | None = None, on_frame: Callable[[State], None] | None = None,
+            progress: Callable[[State], None] | None = None, max_steps: int | None = None) -> State:
+        """Advance self.state to t_end; call on_frame at t = 0, every `every` seconds, and at the end."""
+        state = self.state
+        next_frame = state.time
+        if on_frame is not None and every is not None:
+            on_frame(state)
+            next_frame = state.time + every
+        dt_floor = 1e-6 * self.timestep(state)
+        wall0 = time.perf_counter()
+        while state.time < t_end - 1e-12 * max(1.0, t_end) and (max_steps is None or state.step < max_steps):
+            dt = self._timed("time_step", self.timestep, state)
+            if dt < dt_floor:
+                self.state = state
+                raise SimulationError(f"the time step collapsed to {dt:.3g} s at step {state.step}, "
+                                      f"t = {state.time:.6g} s; likely cause: a particle is accelerating "
+                                      f"without bound (check the walls and the sound speed c0)")
+            dt = min(dt, t_end - state.time)
+            if every is not None:
+                dt = min(dt, max(next_frame - state.time, 1e-12))
+            new = self._timed("integrate", self.advance, state, dt)
+            if new.step % self.check_every == 0:
+                self.check(new)
+            state = new
+            if on_frame is not None and every is not None and state.time >= next_frame - 1e-12:
+                self.check(state)
+                on_frame(state)
+                next_frame += every
+            if progress is not None:
+                progress(state)
+        self.check(state)
+        self.wall_time = getattr(self, "wall_time", 0.0) + time.perf_counter() - wall0
+        self.state = state
+        return state
+
+    # ---- reporting ----
+    def totals(self) -> dict[str, torch.Tensor]:
+        return fluid_totals(self.state, self.physics.g)
+
+    def term_report(self) -> dict[str, dict[str, float]]:
+        """Per term (and neighbour search, time step): calls and total seconds."""
+        return {k: {"calls": self.calls[k], "seconds": self.timings[k]} for k in self.timings}
+
+    def report(self) -> str:
+        lines = [f"{self.scene.name}: {self.state.n} particles ({int(self.state.is_kind(Kind.FLUID).sum())} fluid), "
+                 f"scheme {self.scheme_name}, kernel {self.kernel.name}, {self.state.step} steps, t = {self.state.time:.4g} s",
+                 f"{'term':32s} {'effect':26s} {'calls':>7s} {'ms/call':>9s}"]
+        effect_of = {t.name: t.effect for t in self.terms}
+        for name, rec in self.term_report().items():
+            if name == "integrate":
+                continue
+            ms = 1e3 * rec["seconds"] / max(rec["calls"], 1)
+            lines.append(f"{name:32s} {effect_of.get(name, '-'):26s} {rec['calls']:7d} {ms:9.3f}")
+        return "\n".join(lines)

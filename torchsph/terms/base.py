@@ -1,0 +1,38 @@
+"""What a term is: a pure function of (state, pair cache) that declares what it reads and writes.
+
+Two phases, as in SPHinXsys' initialise / interact / update split:
+- a `SetTerm` returns particle fields it sets (equation of state, wall extrapolation, corrected
+  gradients); they replace the fields before later terms read them;
+- a `RateTerm` returns contributions to rates (``dv``, ``drho``) that the step sums.
+Only the integrator changes the state; terms never modify tensors in place.
+"""
+from __future__ import annotations
+
+from typing import ClassVar
+
+from torch import Tensor
+
+from ..operators import PairCache
+from ..state import State
+
+
+class Term:
+    name: ClassVar[str]
+    reads: ClassVar[tuple[str, ...]] = ()
+    writes: ClassVar[tuple[str, ...]] = ()
+    uses_pairs: ClassVar[bool] = True
+    effect: str = "core"  # the effect that put this term in the step (set by the scheme builder)
+
+    def __call__(self, state: State, pairs: PairCache) -> dict[str, Tensor]:
+        raise NotImplementedError
+
+    def __repr__(self) -> str:
+        return f"{type(self).__name__}(effect={self.effect!r})"
+
+
+class SetTerm(Term):
+    """Sets particle fields; runs before the rate terms, in list order."""
+
+
+class RateTerm(Term):
+    """Adds to rates; contributions of all rate terms are summed."""

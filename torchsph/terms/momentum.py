@@ -1,0 +1,57 @@
+"""Momentum: equation of state, pressure force and body force."""
+from __future__ import annotations
+
+from typing import Sequence
+
+import torch
+
+from ..operators import PairCache, scatter
+from ..state import Kind, State
+from .base import RateTerm, SetTerm
+
+
+class EquationOfState(SetTerm):
+    """p_i = p(rho_i) for every particle (review eq. 14); wall terms later overwrite wall pressure."""
+
+    name = "equation_of_state"
+    reads = ("rho",)
+    writes = ("p",)
+    uses_pairs = False
+
+    def __init__(self, eos):
+        self.eos = eos
+
+    def __call__(self, state: State, pc: PairCache | None):
+        return {"p": self.eos.pressure(state["rho"])}
+
+
+class PressureForce(RateTerm):
+    """dv_i/dt = -sum_j m_j (p_i + p_j) / (rho_i rho_j) grad_i W_ij (review eq. 13b).
+
+    The pair force is antisymmetric, so sum_i m_i dv_i = 0 to round-off (momentum conserved).
+    """
+
+    name = "pressure_force"
+    reads = ("p", "rho", "m")
+    writes = ("dv",)
+
+    def __call__(self, state: State, pc: PairCache):
+        (p_i, p_j), (rho_i, rho_j), (m_i, m_j) = pc.gather("p"), pc.gather("rho"), pc.gather("m")
+        f = ((p_i + p_j) / (rho_i * rho_j)).unsqueeze(-1) * pc["gradW"]
+        return {"dv": scatter(state.n, pc.pairs, -m_j.unsqueeze(-1) * f, m_i.unsqueeze(-1) * f)}
+
+
+class Gravity(RateTerm):
+    """dv_i/dt += g on fluid particles (review eq. 13b, body force)."""
+
+    name = "gravity"
+    writes = ("dv",)
+    uses_pairs = False
+
+    def __init__(self, g: Sequence[float]):
+        self.g = tuple(float(c) for c in g)
+
+    def __call__(self, state: State, pc: PairCache | None):
+        x = state["x"]
+        g = torch.tensor(self.g, dtype=x.dtype, device=x.device)
+        return {"dv": state.is_kind(Kind.FLUID).to(x.dtype).unsqueeze(-1) * g}
