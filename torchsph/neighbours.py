@@ -2,38 +2,45 @@
 
 Algorithm (``find_pairs``):
 
-1. Grid.  On every axis the box is cut into ``n_k`` equal cells of size
-   ``h_k = L_k / n_k >= radius`` (slightly larger than ``radius`` by a margin that
-   covers floating point rounding of the cell coordinates).  The grid is computed
-   from the box, never from N.  On a periodic axis with fewer than 3 cells the axis
-   gets a single cell (every particle is a candidate along that axis; the
-   minimum-image distance decides), which also guarantees that no pair is reached
-   through two different wrapped offsets.  Non-periodic axes clamp the cell index
-   into ``[0, n_k - 1]``: particles outside the box land in the edge cells, which
-   keeps the search correct (clamping never separates two particles closer than
-   ``h`` by more than one cell) -- the distance check filters the rest.
-2. Sort.  Particles are sorted by linear (row-major) cell id with a stable sort.
+1. Grid.  Each axis is cut into ``n_k`` equal cells of size ``h_k = L_k / n_k``
+   with ``h_k >= radius / s_k`` (plus a margin covering floating point rounding of
+   the cell coordinates); ``s_k`` (the stencil reach, 2 by default, see ``_SUB``)
+   sub-divides the classic radius-sized cell, so the stencil is ``(2 s + 1)^d``
+   cells and fewer far-away candidates are examined.  The grid comes from the
+   box, never from N.  On a periodic axis the offsets ``-s..s`` must reach distinct
+   cells, so ``n_k >= 2 s_k + 1`` is required; otherwise the axis falls back to
+   ``s_k = 1`` (``n_k >= 3``) and finally to a single cell (every particle is a
+   candidate along that axis, the minimum-image distance decides).  That rule also
+   guarantees that no pair is reached through two different wrapped offsets.
+   Non-periodic axes clamp the cell index into ``[0, n_k - 1]``: particles outside
+   the box land in the edge cells, which keeps the search correct (clamping never
+   increases the cell distance of two particles) -- the distance check filters.
+2. Sort.  Particles are sorted by linear (row-major) cell id (stable sort).
    Per-cell start/count come from ``bincount + cumsum`` when the number of cells
    is moderate (dense table) or from ``searchsorted`` on the sorted ids otherwise
    (sparse sets in huge boxes: memory stays O(N)).
-3. Half stencil.  For each particle ``p`` (in sorted order) and each cell offset
-   ``o`` of the half stencil (offsets whose first non-zero component is +1) the
-   neighbour cell gives a contiguous range of sorted particles; for the zero offset
+3. Half stencil.  For each particle ``p`` (in cell order) and each offset ``o`` of
+   the half stencil (offsets whose first non-zero component is positive) the
+   neighbour cell is a contiguous range of sorted particles; for the zero offset
    only the particles after ``p`` in its own cell are taken.  Each unordered pair
-   of cells is therefore visited once and each candidate pair appears exactly once.
-   All (offset, particle) ranges are expanded at once into flat candidate lists
-   with ``repeat_interleave``/``arange`` tricks, in chunks of bounded size, so
-   memory is proportional to the number of candidates per chunk.
+   of cells is visited once, so each candidate pair appears exactly once.  The
+   (offset, particle) ranges of a group of offsets are expanded into flat
+   candidate lists with ``repeat_interleave``/``arange`` tricks, in chunks of
+   bounded size (memory proportional to the candidates of one chunk).
 4. Filter.  Candidates are kept when ``r < radius`` (strict; minimum image on
    periodic axes) and not both excluded; indices are oriented ``i < j`` and the
-   result is sorted by ``(i, j)`` (deterministic order).  ``rij`` and ``r`` of the
-   kept pairs are then recomputed from ``x`` by gather, so they are differentiable.
+   result is sorted by ``(i, j)`` (deterministic order) through one sort of the
+   distinct keys ``i * N + j``.  ``rij`` and ``r`` of the kept pairs are then
+   recomputed from ``x`` by gather, so they are differentiable.
 
-The same elementwise arithmetic is used by ``brute_force_pairs``, so both give
-bit-identical pair sets and geometry.
+The elementwise arithmetic of the filter is the same as in ``brute_force_pairs``
+and in the returned geometry, so both searches give bit-identical results.
 
 ``NeighbourList`` wraps this in a Verlet list: search with ``radius + skin`` and
 rebuild only when some particle moved more than ``skin / 2`` since the last build.
+
+Host syncs: a few per search (candidate counts for sizing, chunk bounds); one
+``.item()`` per ``NeighbourList.pairs`` call for the displacement check.
 """
 
 from __future__ import annotations
@@ -41,7 +48,7 @@ from __future__ import annotations
 import itertools
 import math
 from dataclasses import dataclass
-from typing import List, Optional, Sequence, Tuple
+from typing import List, Optional, Tuple
 
 import torch
 from torch import Tensor
@@ -54,9 +61,6 @@ __all__ = [
     "NeighbourList",
     "cell_order",
 ]
-
-# Maximum number of candidate pairs expanded at once (bounds peak memory).
-_CHUNK = 1 << 18
 
 
 # --------------------------------------------------------------------------- Box
@@ -202,11 +206,16 @@ def _geometry(x: Tensor, i: Tensor, j: Tensor, box: Box) -> Tuple[Tensor, Tensor
     return torch.stack(cols, 1), torch.sqrt(r2)
 
 
-def _sort_pairs(i: Tensor, j: Tensor, n: int) -> Tuple[Tensor, Tensor]:
-    """Sort unique pairs by (i, j) via one sort of the keys i * n + j."""
-    key = torch.sort(i * n + j, stable=True)[0]
-    ii = torch.div(key, n, rounding_mode="floor")
-    return ii, key - ii * n
+def _sort_unique(key: Tensor) -> Tensor:
+    """Sort a 1-D int64 tensor of distinct values (so any algorithm gives the same result).
+
+    CPU fast path: numpy's vectorised (AVX-512/AVX2) quicksort is several times faster
+    than ``torch.sort`` for large integer arrays; zero-copy in and out."""
+    if key.device.type == "cpu" and key.numel() > 4096:
+        import numpy as np
+
+        return torch.from_numpy(np.sort(key.contiguous().numpy()))
+    return torch.sort(key)[0]
 
 
 def _empty_pairs(x: Tensor, n: int) -> Pairs:
@@ -324,7 +333,8 @@ def _cell_coords(x: Tensor, g: _Grid, box: Box) -> Tensor:
         y = x[:, k] - g.lo[k]
         if g.periodic[k]:
             y = torch.remainder(y, Lt[k])
-        c = torch.floor(y / g.h[k]).clamp_(0, g.n[k] - 1)
+        # NaN positions go to cell 0 (their distances are NaN: never paired)
+        c = torch.nan_to_num(torch.floor(y / g.h[k]), nan=0.0).clamp_(0, g.n[k] - 1)
         cols.append(c.to(torch.long))
     return torch.stack(cols, 1)
 
@@ -385,10 +395,12 @@ def _cell_search(
         own_end = torch.searchsorted(cs, cs, right=True)
 
     ar = torch.arange(n, device=dev)
-    starts = [ar + 1]
-    counts = [own_end - (ar + 1)]  # zero offset: later particles of the own cell
     strides = g.strides
-    for o in _half_stencil(g):
+
+    def ranges(o):
+        """For stencil offset o: first sorted index and count of candidate partners."""
+        if o is None:  # zero offset: the later particles of the own cell
+            return ar + 1, own_end - (ar + 1)
         valid = None
         nc = None
         for k, ok in enumerate(o):
@@ -413,74 +425,80 @@ def _cell_search(
             ct = torch.searchsorted(cs, nc, right=True) - st
         if valid is not None:
             ct = torch.where(valid, ct, torch.zeros_like(ct))
-        starts.append(st)
-        counts.append(ct)
-
-    # all (offset, particle) ranges, flattened: candidate q runs over [st, st + ct)
-    st_all = torch.cat(starts)
-    ct_all = torch.cat(counts)
-    del starts, counts
-    cum = torch.cumsum(ct_all, 0)
-    total = int(cum[-1])  # host sync: size of the candidate list
-    if total == 0:
-        return empty, empty.clone(), 0
-    m = ct_all.numel()
-    if total <= chunk:
-        bounds = [0, m]
-    else:
-        targets = torch.arange(1, (total + chunk - 1) // chunk, device=dev) * chunk
-        inner = torch.searchsorted(cum, targets, right=True).tolist()
-        bounds = sorted(set([0] + inner + [m]))
-    bounds_cum = [0] + cum.index_select(0, torch.tensor(bounds[1:], device=dev) - 1).tolist()
+        return st, ct
 
     # Orientation matters only for the floor() tie of the minimum image at |dx| = L/2,
     # which can pass the cut only on periodic axes collapsed to one cell.
     orient = any(p and nk == 1 for p, nk in zip(g.periodic, g.n))
     Lt = box._lengths_like(x)
     per_axes = [k for k in range(d) if g.periodic[k]]
-    ixs = torch.int32 if (n < 2**31 and m < 2**31) else torch.long
-    src_cols = [xs[:, k].contiguous() for k in range(d)]
-    if orient:
-        src_cols = [x[:, k].contiguous() for k in range(d)]
+    offsets = [None] + _half_stencil(g)
+    group = max(1, min(len(offsets), chunk // n))  # offsets expanded together
+    ixs = torch.int32 if group * n < 2**31 else torch.long
+    src_cols = [(x if orient else xs)[:, k].contiguous() for k in range(d)]
     order_i = order.to(ixs)
-    src_particle = ar.to(ixs).repeat(m // n)
-    excl_cum = cum - ct_all
+    src_all = ar.to(ixs).repeat(group)
 
-    I, J = [], []
-    for c0, c1, base, top in zip(bounds[:-1], bounds[1:], bounds_cum[:-1], bounds_cum[1:]):
-        size = top - base
-        if size == 0:
+    keys = []
+    total = 0
+    for g0 in range(0, len(offsets), group):
+        # (offset, particle) ranges of this group, flattened: q runs over [st, st + ct)
+        rs = [ranges(o) for o in offsets[g0:g0 + group]]
+        st_all = torch.cat([r[0] for r in rs]) if len(rs) > 1 else rs[0][0]
+        ct_all = torch.cat([r[1] for r in rs]) if len(rs) > 1 else rs[0][1]
+        del rs
+        m = ct_all.numel()
+        src_particle = src_all[:m]
+        cum = torch.cumsum(ct_all, 0)
+        gtotal = int(cum[-1])  # host sync: size of this group's candidate list
+        if gtotal == 0:
             continue
-        cnt = ct_all[c0:c1]
-        ci = torch.int32 if size < 2**31 else torch.long
-        rep = torch.repeat_interleave(torch.arange(c0, c1, device=dev, dtype=ixs), cnt, output_size=size)
-        p = src_particle.index_select(0, rep)
-        shift = (st_all[c0:c1] - (excl_cum[c0:c1] - base)).to(ci)
-        q = shift.index_select(0, rep - c0) + torch.arange(size, device=dev, dtype=ci)
-        if orient:
-            oa, ob = order_i.index_select(0, p), order_i.index_select(0, q)
-            pa, pb = torch.minimum(oa, ob), torch.maximum(oa, ob)
+        total += gtotal
+        if gtotal <= chunk:
+            bounds, bounds_cum = [0, m], [0, gtotal]
         else:
-            pa, pb = p, q
-        r2 = None
-        for k in range(d):
-            dk = src_cols[k].index_select(0, pa) - src_cols[k].index_select(0, pb)
-            if k in per_axes:
-                dk = dk - torch.floor(dk / Lt[k] + 0.5) * Lt[k]
-            r2 = dk * dk if r2 is None else r2 + dk * dk
-        keep = torch.sqrt(r2) < radius
-        if exs is not None:
-            keep &= ~(exs.index_select(0, p) & exs.index_select(0, q))
-        sel = torch.nonzero(keep).squeeze(1)
-        oa = order.index_select(0, p.index_select(0, sel))
-        ob = order.index_select(0, q.index_select(0, sel))
-        I.append(torch.minimum(oa, ob))
-        J.append(torch.maximum(oa, ob))
+            targets = torch.arange(1, (gtotal + chunk - 1) // chunk, device=dev) * chunk
+            inner = torch.searchsorted(cum, targets, right=True).tolist()
+            bounds = sorted(set([0] + inner + [m]))
+            bounds_cum = [0] + cum.index_select(0, torch.tensor(bounds[1:], device=dev) - 1).tolist()
+        excl_cum = cum - ct_all
+        for c0, c1, base, top in zip(bounds[:-1], bounds[1:], bounds_cum[:-1], bounds_cum[1:]):
+            size = top - base
+            if size == 0:
+                continue
+            ci = torch.int32 if size < 2**31 else torch.long
+            rep = torch.repeat_interleave(
+                torch.arange(c0, c1, device=dev, dtype=ixs), ct_all[c0:c1], output_size=size
+            )
+            p = src_particle.index_select(0, rep)
+            shift = (st_all[c0:c1] - (excl_cum[c0:c1] - base)).to(ci)
+            q = shift.index_select(0, rep - c0) + torch.arange(size, device=dev, dtype=ci)
+            if orient:
+                oa, ob = order_i.index_select(0, p), order_i.index_select(0, q)
+                pa, pb = torch.minimum(oa, ob), torch.maximum(oa, ob)
+            else:
+                pa, pb = p, q
+            r2 = None
+            for k in range(d):
+                dk = src_cols[k].index_select(0, pa) - src_cols[k].index_select(0, pb)
+                if k in per_axes:
+                    dk = dk - torch.floor(dk / Lt[k] + 0.5) * Lt[k]
+                r2 = dk * dk if r2 is None else r2 + dk * dk
+            keep = torch.sqrt(r2) < radius
+            if exs is not None:
+                keep &= ~(exs.index_select(0, p) & exs.index_select(0, q))
+            sel = torch.nonzero(keep).squeeze(1)
+            oa = order.index_select(0, p.index_select(0, sel))
+            ob = order.index_select(0, q.index_select(0, sel))
+            keys.append(torch.minimum(oa, ob) * n + torch.maximum(oa, ob))
 
-    if not I:
+    if not keys:
         return empty, empty.clone(), total
-    i, j = _sort_pairs(torch.cat(I), torch.cat(J), n)
-    return i, j, total
+    # deterministic output order: sort by (i, j) via the distinct keys i * n + j
+    key = _sort_unique(torch.cat(keys) if len(keys) > 1 else keys[0])
+    del keys
+    i = torch.div(key, n, rounding_mode="floor")
+    return i, key - i * n, total
 
 
 def find_pairs(x: Tensor, radius: float, box: Box, exclude: Optional[Tensor] = None) -> Pairs:
@@ -537,6 +555,8 @@ class NeighbourList:
         ref = self._x_ref
         if ref is None or ref.shape != x.shape or ref.device != x.device or ref.dtype != x.dtype:
             return True
+        if x.shape[0] == 0:
+            return False
         disp = self.box.minimum_image(x.detach() - ref)
         d2 = (disp * disp).sum(-1).max()
         # one scalar host sync per call (acceptable: decides whether to rebuild)

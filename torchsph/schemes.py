@@ -91,7 +91,7 @@ def effects_of(scene_effects: Sequence[str], scheme: str) -> tuple[str, ...]:
 
 
 def build_terms(effects: Sequence[str], physics: Physics, has_walls: bool) -> list[Term]:
-    """The ordered term list: set terms (EOS, effect set terms, wall model), then rate terms."""
+    """The ordered term list: set terms (EOS, wall model, effect set terms), then rate terms."""
     if physics.slip not in SLIP:
         raise ValueError(f"slip must be one of {SLIP}, got {physics.slip!r}")
     walls = _Walls(has_walls, physics.slip)
@@ -113,7 +113,7 @@ def build_terms(effects: Sequence[str], physics: Physics, has_walls: bool) -> li
         t.effect = "core"
     sets = [t for t in from_effects if isinstance(t, SetTerm)]
     rates = [t for t in from_effects if not isinstance(t, SetTerm)]
-    return core_sets + sets + wall_terms + core_rates + rates
+    return core_sets + wall_terms + sets + core_rates + rates
 
 
 def check_inputs(terms: Sequence[Term], provided: set[str]) -> None:

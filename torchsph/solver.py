@@ -6,6 +6,7 @@
 """
 from __future__ import annotations
 
+import math
 import time
 from collections import defaultdict
 from typing import Callable, Optional
@@ -22,8 +23,9 @@ from .schemes import Physics, build_terms, check_inputs, effects_of
 from .state import Kind, State
 from .terms import SetTerm
 
-# default smoothing length over spacing per kernel: support of 2.6 dx (2h kernels) or 3 dx (3h kernels)
-H_OVER_DX = {"wendland": 1.3, "cubic": 1.3, "quintic": 1.0, "gaussian": 1.0}
+# default smoothing length over spacing per kernel: a support of 3 dx, where the lattice moment
+# sum_j V_j r_ji (x) grad W_ij is within 0.3 % of the identity (Wendland at 2.6 dx: 2.6 % off)
+H_OVER_DX = {"wendland": 1.5, "cubic": 1.5, "quintic": 1.0, "gaussian": 1.0}
 BASE_FIELDS = ("x", "v", "rho", "m")
 
 
@@ -56,6 +58,7 @@ class Solver:
         self.box = Box.from_bounds(scene.box_lo, scene.box_hi, scene.periodic, device=self.device, dtype=dtype)
         self.state = self._allocate(scene)
         support = self.kernel.support(self.h)
+        self._check_periodic_extent(support * (1.0 + skin))
         self.neighbours = NeighbourList(support, self.box, skin=skin * support,
                                         exclude=self.state.kind != Kind.FLUID)
         self.timings: dict[str, float] = defaultdict(float)
@@ -74,6 +77,15 @@ class Solver:
         for term in self.terms:
             names += [n for n in term.reads + term.writes if n not in names]
         return tuple(names)
+
+    def _check_periodic_extent(self, radius: float) -> None:
+        """Minimum-image pairs are single: a periodic axis must be longer than twice the search radius."""
+        lengths = [hi - lo for lo, hi in zip(self.scene.box_lo, self.scene.box_hi)]
+        for axis, (length, periodic) in enumerate(zip(lengths, self.scene.periodic)):
+            if periodic and length <= 2.0 * radius:
+                raise ValueError(f"periodic axis {axis} is {length:.4g} m long, but the kernel support plus "
+                                 f"skin is {radius:.4g} m: the axis must be longer than {2 * radius:.4g} m "
+                                 f"(use more particles, a smaller h_over_dx or a smaller skin)")
 
     def _allocate(self, scene: Scene) -> State:
         needed = self.fields
@@ -130,8 +142,16 @@ class Solver:
         check_health(state, self.box.lo, self.box.hi, self.box.periodic)
 
     def run(self, t_end: float, every: float | None = None, on_frame: Callable[[State], None] | None = None,
-            progress: Callable[[State], None] | None = None, max_steps: int | None = None) -> State:
-        """Advance self.state to t_end; call on_frame at t = 0, every `every` seconds, and at the end."""
+            progress: Callable[[State], None] | None = None, max_steps: int | None = None,
+            damping_until: float = 0.0) -> State:
+        """Advance self.state to t_end; call on_frame at t = 0, every `every` seconds, and at the end.
+
+        damping_until: before this time, fluid velocities are damped by exp(-omega dt) each step,
+        omega = pi c0 / (2 L) the slowest acoustic mode of the scene's reference length L, so that an
+        initial state that is not in discrete equilibrium relaxes to rest (a settling phase, as in
+        the hydrostatic tests of Adami et al. 2012); after it the flow is free.
+        """
+        omega = math.pi * self.physics.c0 / (2.0 * self.scene.scales.get("L", 1.0))
         state = self.state
         next_frame = state.time
         if on_frame is not None and every is not None:
@@ -150,6 +170,8 @@ class Solver:
             if every is not None:
                 dt = min(dt, max(next_frame - state.time, 1e-12))
             new = self._timed("integrate", self.advance, state, dt)
+            if new.time <= damping_until:
+                new = new.replace(fields={"v": new["v"] * math.exp(-omega * dt)})
             if new.step % self.check_every == 0:
                 self.check(new)
             state = new

@@ -16,13 +16,13 @@ def _one_step(scene, scheme, dt):
         scene.fields["x"], scene.fields["v"] = x, v
         solver = Solver(scene, scheme=scheme, physics={"nu": nu}, skin=0.3)
         out = solver.advance(solver.state, dt)
-        return out["x"], out["v"], out["rho"]
+        return out["x"], out["v"], out["rho"] / 1000.0  # O(1) outputs keep finite differences accurate
     return step
 
 
 @pytest.mark.parametrize("scheme", ["wcsph", "delta_sph"])
 def test_gradcheck_one_periodic_step(scheme):
-    scene = periodic_box(n=6, dim=2, jitter=0.2, speed=0.5, effects=("viscosity",))
+    scene = periodic_box(n=8, dim=2, jitter=0.2, speed=0.5, effects=("viscosity",))
     x = scene.fields["x"].clone().requires_grad_(True)
     v = scene.fields["v"].clone().requires_grad_(True)
     nu = torch.tensor(1e-3, dtype=torch.float64, requires_grad=True)

@@ -18,6 +18,17 @@ from torchsph.neighbours import (
 F64 = torch.float64
 
 
+@pytest.fixture(autouse=True, scope="module")
+def _single_thread():
+    """These tests are many small tensor ops; intra-op threading only adds overhead
+    (and is very slow when the cores are shared with other jobs).  The search itself
+    has no thread-dependent logic.  Restored afterwards."""
+    n = torch.get_num_threads()
+    torch.set_num_threads(1)
+    yield
+    torch.set_num_threads(n)
+
+
 def assert_same(a: Pairs, b: Pairs, exact: bool = True):
     assert a.n == b.n
     assert torch.equal(a.i, b.i), "i differs"

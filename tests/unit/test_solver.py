@@ -85,7 +85,7 @@ def test_mass_is_conserved_exactly():
 @pytest.mark.parametrize("scheme", ["wcsph", "delta_sph"])
 @pytest.mark.parametrize("dim", [2, 3])
 def test_momentum_is_conserved_to_round_off_in_a_closed_box(scheme, dim):
-    scene = periodic_box(n=8 if dim == 2 else 5, dim=dim, effects=("viscosity",))
+    scene = periodic_box(n=8 if dim == 2 else 7, dim=dim, effects=("viscosity",))
     solver = Solver(scene, scheme=scheme)
     p0 = solver.totals()["momentum"]
     scale = (solver.state["m"].unsqueeze(-1) * solver.state["v"].abs()).sum()
@@ -102,3 +102,8 @@ def test_step_reports_terms_and_time():
     assert rep["pressure_force"]["calls"] == 6  # initial evaluation + 5 steps
     assert all(r["seconds"] >= 0 for r in rep.values())
     assert "pressure_force" in solver.report()
+
+
+def test_periodic_box_smaller_than_twice_the_support_is_refused():
+    with pytest.raises(ValueError, match="periodic axis 0 is 1 m long"):
+        Solver(periodic_box(n=5, dim=2))

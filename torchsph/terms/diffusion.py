@@ -10,9 +10,11 @@ from .base import RateTerm, SetTerm
 
 class RenormalisedDensityGradient(SetTerm):
     """<grad rho>_i^L = L_i sum_j (rho_j - rho_i) grad_i W_ij V_j with
-    L_i = [sum_j grad_i W_ij (x) (x_j - x_i) V_j]^-1 over fluid neighbours (Randles & Libersky 1996;
-    review eq. 15; Antuono et al. 2010 eq. 5). Where L_i^-1 is near-singular (few neighbours at a
-    free surface) the plain difference gradient is used instead; `fallbacks` counts those particles.
+    L_i = [sum_j grad_i W_ij (x) (x_j - x_i) V_j]^-1 (Randles & Libersky 1996; review eq. 15;
+    Antuono et al. 2010 eq. 5). Sums run over fluid and wall neighbours: wall densities come from the
+    wall model's extrapolation, so a hydrostatic field stays linear across the wall and its gradient
+    is exact there. Where L_i^-1 is near-singular (few neighbours at a free surface) the plain
+    difference gradient is used instead; `fallbacks` counts those particles.
     """
 
     name = "renormalised_density_gradient"
@@ -24,8 +26,7 @@ class RenormalisedDensityGradient(SetTerm):
 
     def __call__(self, state: State, pc: PairCache):
         (rho_i, rho_j), (m_i, m_j) = pc.gather("rho"), pc.gather("m")
-        ff = pc["fluid_fluid"].to(rho_i.dtype)
-        g = pc["gradW"] * ff.unsqueeze(-1)
+        g = pc["gradW"]
         vol_i, vol_j = m_i / rho_i, m_j / rho_j
         # grad_j W_ji (x) (x_i - x_j) = grad_i W_ij (x) (x_j - x_i): both ends get -g (x) r_ij
         gm = -outer(g, pc.pairs.rij)
@@ -37,7 +38,8 @@ class RenormalisedDensityGradient(SetTerm):
         inverse = adj / torch.where(ok, det, torch.ones_like(det))[:, None, None]
         grad = (inverse @ raw.unsqueeze(-1)).squeeze(-1)
         self.fallbacks = (~ok & state.is_kind(Kind.FLUID)).sum()
-        return {"grad_rho": torch.where(ok.unsqueeze(-1), grad, raw)}
+        fluid = state.is_kind(Kind.FLUID).unsqueeze(-1)
+        return {"grad_rho": torch.where(fluid, torch.where(ok.unsqueeze(-1), grad, raw), torch.zeros_like(raw))}
 
 
 class DensityDiffusion(RateTerm):
@@ -45,7 +47,9 @@ class DensityDiffusion(RateTerm):
     psi_ij = 2 (rho_j - rho_i) (x_j - x_i) / |x_ij|^2 - (<grad rho>_i^L + <grad rho>_j^L)
     (review eq. 15; Antuono et al. 2010 eq. 4; Marrone et al. 2011). psi_ji = psi_ij and
     grad_j W_ji = -grad_i W_ij, so j receives the opposite sign with its own volume V_i.
-    Fluid-fluid pairs only: wall densities come from the wall model, not from diffusion.
+    For a linear density field with exact gradients psi_ij . grad W_ij = 0 pair by pair, so wall
+    neighbours (extrapolated densities) take part with the fluid partner's gradient: the term then
+    vanishes for hydrostatics next to walls as well. Walls' own density rates are ignored.
     """
 
     name = "density_diffusion"
@@ -57,7 +61,8 @@ class DensityDiffusion(RateTerm):
 
     def __call__(self, state: State, pc: PairCache):
         (rho_i, rho_j), (m_i, m_j), (gr_i, gr_j) = pc.gather("rho"), pc.gather("m"), pc.gather("grad_rho")
-        rij = pc.pairs.rij
-        psi = (-2.0 * (rho_j - rho_i) / pc.pairs.r.square()).unsqueeze(-1) * rij - (gr_i + gr_j)
-        s = self.coef * dot(psi, pc["gradW"]) * pc["fluid_fluid"]
+        f_i, f_j = (f.unsqueeze(-1) for f in pc.gather_kind(Kind.FLUID))
+        grad_sum = torch.where(f_i, gr_i, gr_j) + torch.where(f_j, gr_j, gr_i)
+        psi = (-2.0 * (rho_j - rho_i) / pc.pairs.r.square()).unsqueeze(-1) * pc.pairs.rij - grad_sum
+        s = self.coef * dot(psi, pc["gradW"])
         return {"drho": scatter(state.n, pc.pairs, s * m_j / rho_j, -s * m_i / rho_i)}
