@@ -23,7 +23,8 @@ SIZES_2D = {"10k": 1 / 65, "50k": 1 / 150, "200k": 1 / 310}
 SIZES_3D = {"50k": 1 / 19}
 
 
-def measure(scene: str, dx: float, steps: int, dtype: str, device: str, compile: bool, threads: int) -> dict:
+def measure(scene: str, dx: float, steps: int, dtype: str, device: str, compile: bool, threads: int,
+            scheme: str, h_over_dx: float | None) -> dict:
     import torch
 
     from torchsph.scenes import make_scene
@@ -31,8 +32,8 @@ def measure(scene: str, dx: float, steps: int, dtype: str, device: str, compile:
 
     torch.set_num_threads(threads)
     dt = getattr(torch, dtype)
-    solver = Solver(make_scene(scene, dx=dx, dtype=dt), scheme="delta_sph", dtype=dt, device=device,
-                    compile=compile)
+    solver = Solver(make_scene(scene, dx=dx, dtype=dt), scheme=scheme, h_over_dx=h_over_dx, dtype=dt,
+                    device=device, compile=compile)
     t_end = 1e9
     solver.run(t_end, max_steps=10)  # warm-up: compilation, first neighbour builds
     if device == "cuda":
@@ -47,8 +48,8 @@ def measure(scene: str, dx: float, steps: int, dtype: str, device: str, compile:
     pairs = solver.last_pair_count
     rebuilds = solver.neighbours.n_builds - builds0
     # per-term split: a few eager, synchronised steps from the same state
-    split_solver = Solver(make_scene(scene, dx=dx, dtype=dt), scheme="delta_sph", dtype=dt, device=device,
-                          profile=True)
+    split_solver = Solver(make_scene(scene, dx=dx, dtype=dt), scheme=scheme, h_over_dx=h_over_dx, dtype=dt,
+                          device=device, profile=True)
     split_solver.state = solver.state
     split_solver.timings.clear()
     split_solver.calls.clear()
@@ -77,6 +78,8 @@ def main() -> None:
     ap.add_argument("--steps", type=int, default=40)
     ap.add_argument("--dtype", default="float32")
     ap.add_argument("--threads", type=int, default=2)
+    ap.add_argument("--scheme", default="delta_sph")
+    ap.add_argument("--h-over-dx", type=float, default=None, help="smoothing length / spacing (kernel default)")
     ap.add_argument("--eager", action="store_true", help="time the eager step instead of the compiled one")
     ap.add_argument("--compare", default=None, help="external command printing 'particles steps wall_s pps'")
     ap.add_argument("--json", default=None, help="also write the rows to this JSON file")
@@ -96,7 +99,8 @@ def main() -> None:
     for device in devices:
         for scene, dx in configs:
             cfg = dict(scene=scene, dx=dx, steps=args.steps, dtype=args.dtype, device=device,
-                       compile=not args.eager, threads=args.threads)
+                       compile=not args.eager, threads=args.threads, scheme=args.scheme,
+                       h_over_dx=args.h_over_dx)
             res = subprocess.run([sys.executable, __file__, "--one", json.dumps(cfg)], capture_output=True,
                                  text=True)
             if res.returncode != 0:
@@ -110,7 +114,7 @@ def main() -> None:
 
     print(f"\n{'scene':13s} {'dev':4s} {'particles':>9s} {'pairs':>9s} {'ms/step':>8s} {'Mpart-st/s':>10s} "
           f"{'Mpairs/s':>9s} {'peak MiB':>9s}  (torch {torch.__version__}, {args.dtype}, "
-          f"{'eager' if args.eager else 'compiled'}, {args.threads} threads)")
+          f"{'eager' if args.eager else 'compiled'}, {args.threads} threads, {args.scheme})")
     for r in rows:
         print(f"{r['scene']:13s} {r['device']:4s} {r['particles']:9d} {r['pairs']:9d} {r['ms_per_step']:8.2f} "
               f"{r['particle_steps_per_s']/1e6:10.2f} {r['pair_interactions_per_s']/1e6:9.1f} {r['peak_MiB']:9.0f}")

@@ -6,8 +6,9 @@ import torch
 
 sys.path.insert(0, str(Path(__file__).parent))  # for tests/helpers.py
 
-# the reference data shipped with the project's shared folder (sibling of the repository) or in-repo
-REFERENCE_DIRS = [Path(__file__).resolve().parents[1] / "reference",
+# published reference data: a copy ships in tests/data (so a fresh clone tests itself); the shared
+# folder beside the repository holds the same files
+REFERENCE_DIRS = [Path(__file__).resolve().parent / "data",
                   Path(__file__).resolve().parents[2] / "shared" / "reference"]
 
 

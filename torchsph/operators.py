@@ -9,7 +9,7 @@ shares them between the terms of a step, so a quantity no term asks for is never
 """
 from __future__ import annotations
 
-from typing import Callable
+from typing import Callable, NamedTuple
 
 import torch
 from torch import Tensor
@@ -23,6 +23,24 @@ def scatter(n: int, pairs: Pairs, to_i: Tensor, to_j: Tensor) -> Tensor:
     """out[i] += to_i and out[j] += to_j for every pair; shapes (P, ...) -> (n, ...)."""
     out = torch.zeros((n,) + to_i.shape[1:], dtype=to_i.dtype, device=to_i.device)
     return out.index_add(0, pairs.i, to_i).index_add(0, pairs.j, to_j)
+
+
+class PairRate(NamedTuple):
+    """A rate given per pair: what i receives and what j receives. The step sums the pair rates of
+    all its terms and scatters once per rate, instead of once per term."""
+
+    to_i: Tensor
+    to_j: Tensor
+
+
+def scatter_all(n: int, pairs: Pairs, parts: list[tuple[Tensor, Tensor]]) -> list[Tensor]:
+    """Several scatters in one pass: parts of shapes (P, ...) are flattened side by side, summed
+    over pairs with one index_add per end, and split back to (n, ...) each."""
+    flat_i = torch.cat([a.reshape(a.shape[0], -1) for a, _ in parts], dim=1)
+    flat_j = torch.cat([b.reshape(b.shape[0], -1) for _, b in parts], dim=1)
+    out = scatter(n, pairs, flat_i, flat_j)
+    sizes = [a[0].numel() if a.dim() > 1 else 1 for a, _ in parts]
+    return [chunk.reshape((n,) + a.shape[1:]) for chunk, (a, _) in zip(out.split(sizes, dim=1), parts)]
 
 
 def dot(a: Tensor, b: Tensor) -> Tensor:

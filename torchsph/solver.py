@@ -17,7 +17,7 @@ from .diagnostics import SimulationError, check_health, fluid_totals
 from .integrators import RATES, AdaptiveTimeStep, KickDriftKick
 from .kernels import get_kernel
 from .neighbours import Box, NeighbourList
-from .operators import PairCache
+from .operators import PairCache, PairRate, scatter_all
 from .scenes.base import Scene
 from .schemes import Physics, build_terms, check_inputs, effects_of
 from .state import Kind, State
@@ -117,6 +117,7 @@ class Solver:
     def _apply_terms(self, state: State, pairs) -> State:
         cache = PairCache(pairs, state, self.kernel, self.h)
         rates: dict[str, torch.Tensor] = {}
+        pair_rates: dict[str, list] = {}
         timed = self._compiled is None
         for term in self.terms:
             args = (state, cache if term.uses_pairs else None)
@@ -126,7 +127,15 @@ class Solver:
                 cache.refresh(state, out)
             else:
                 for k, v in out.items():
-                    rates[k] = rates[k] + v if k in rates else v
+                    if isinstance(v, PairRate):
+                        pair_rates.setdefault(k, []).append(v)
+                    else:
+                        rates[k] = rates[k] + v if k in rates else v
+        if pair_rates:  # one scatter for all pair contributions of all rates
+            names = list(pair_rates)
+            summed = [(sum(r.to_i for r in pair_rates[k]), sum(r.to_j for r in pair_rates[k])) for k in names]
+            for k, v in zip(names, scatter_all(state.n, pairs, summed)):
+                rates[k] = rates[k] + v if k in rates else v
         if timed:
             self.pair_quantities |= cache.computed
         x = state["x"]

@@ -3,7 +3,8 @@
 Two phases, as in SPHinXsys' initialise / interact / update split:
 - a `SetTerm` returns particle fields it sets (equation of state, wall extrapolation, corrected
   gradients); they replace the fields before later terms read them;
-- a `RateTerm` returns contributions to rates (``dv``, ``drho``) that the step sums.
+- a `RateTerm` returns contributions to rates (``dv``, ``drho``) that the step sums: per particle
+  (a tensor (N, ...)) or per pair (an `operators.PairRate`, scattered once per rate for all terms).
 Only the integrator changes the state; terms never modify tensors in place.
 """
 from __future__ import annotations

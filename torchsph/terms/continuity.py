@@ -1,7 +1,7 @@
 """Mass conservation: the continuity equation."""
 from __future__ import annotations
 
-from ..operators import PairCache, scatter
+from ..operators import PairCache, PairRate
 from ..state import State
 from .base import RateTerm
 
@@ -20,4 +20,4 @@ class Continuity(RateTerm):
     def __call__(self, state: State, pc: PairCache):
         s = pc["F"] * pc.difference_along_r("v")  # v_ij . grad_i W_ij = F_ij v_ij . r_ij
         m_i, m_j = pc.gather("m")
-        return {"drho": scatter(state.n, pc.pairs, m_j * s, m_i * s)}
+        return {"drho": PairRate(m_j * s, m_i * s)}

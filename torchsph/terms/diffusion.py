@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import torch
 
-from ..operators import PairCache, dot, outer, scatter, small_adjugate
+from ..operators import PairCache, PairRate, dot, outer, scatter_all, small_adjugate
 from ..state import Kind, State
 from .base import RateTerm, SetTerm
 
@@ -30,9 +30,9 @@ class RenormalisedDensityGradient(SetTerm):
         vol_i, vol_j = m_i / rho_i, m_j / rho_j
         # grad_j W_ji (x) (x_i - x_j) = grad_i W_ij (x) (x_j - x_i): both ends get -g (x) r_ij
         gm = -outer(g, pc.pairs.rij)
-        moment = scatter(state.n, pc.pairs, vol_j[:, None, None] * gm, vol_i[:, None, None] * gm)
         dg = (rho_j - rho_i).unsqueeze(-1) * g
-        raw = scatter(state.n, pc.pairs, vol_j.unsqueeze(-1) * dg, vol_i.unsqueeze(-1) * dg)
+        moment, raw = scatter_all(state.n, pc.pairs, [(vol_j[:, None, None] * gm, vol_i[:, None, None] * gm),
+                                                      (vol_j.unsqueeze(-1) * dg, vol_i.unsqueeze(-1) * dg)])
         adj, det = small_adjugate(moment)
         ok = (det.abs() > self.det_min) & state.is_kind(Kind.FLUID)
         inverse = adj / torch.where(ok, det, torch.ones_like(det))[:, None, None]
@@ -65,4 +65,4 @@ class DensityDiffusion(RateTerm):
         grad_sum = torch.where(f_i, gr_i, gr_j) + torch.where(f_j, gr_j, gr_i)
         psi = (-2.0 * (rho_j - rho_i) / pc.pairs.r.square()).unsqueeze(-1) * pc.pairs.rij - grad_sum
         s = self.coef * dot(psi, pc["gradW"])
-        return {"drho": scatter(state.n, pc.pairs, s * m_j / rho_j, -s * m_i / rho_i)}
+        return {"drho": PairRate(s * m_j / rho_j, -s * m_i / rho_i)}

@@ -5,7 +5,7 @@ from typing import Sequence
 
 import torch
 
-from ..operators import PairCache, scatter
+from ..operators import PairCache, PairRate
 from ..state import Kind, State
 from .base import RateTerm, SetTerm
 
@@ -38,7 +38,7 @@ class PressureForce(RateTerm):
     def __call__(self, state: State, pc: PairCache):
         (p_i, p_j), (rho_i, rho_j), (m_i, m_j) = pc.gather("p"), pc.gather("rho"), pc.gather("m")
         f = ((p_i + p_j) / (rho_i * rho_j)).unsqueeze(-1) * pc["gradW"]
-        return {"dv": scatter(state.n, pc.pairs, -m_j.unsqueeze(-1) * f, m_i.unsqueeze(-1) * f)}
+        return {"dv": PairRate(-m_j.unsqueeze(-1) * f, m_i.unsqueeze(-1) * f)}
 
 
 class Gravity(RateTerm):

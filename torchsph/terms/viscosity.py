@@ -1,7 +1,7 @@
 """Viscous terms: Monaghan's artificial viscosity (and the delta-SPH velocity diffusion), laminar viscosity."""
 from __future__ import annotations
 
-from ..operators import PairCache, scatter
+from ..operators import PairCache, PairRate
 from ..state import State
 from .base import RateTerm
 
@@ -34,7 +34,7 @@ class ArtificialViscosity(RateTerm):
         if self.fluid_only:  # free-slip walls: no viscous stress between fluid and wall
             pi = pi * pc["fluid_fluid"]
         f = pi.unsqueeze(-1) * pc["gradW"]
-        return {"dv": scatter(state.n, pc.pairs, -m_j.unsqueeze(-1) * f, m_i.unsqueeze(-1) * f)}
+        return {"dv": PairRate(-m_j.unsqueeze(-1) * f, m_i.unsqueeze(-1) * f)}
 
 
 class LaminarViscosity(RateTerm):
@@ -55,4 +55,4 @@ class LaminarViscosity(RateTerm):
         if self.fluid_only:
             s = s * pc["fluid_fluid"]
         f = s.unsqueeze(-1) * pc.difference(self.velocity)
-        return {"dv": scatter(state.n, pc.pairs, m_j.unsqueeze(-1) * f, -m_i.unsqueeze(-1) * f)}
+        return {"dv": PairRate(m_j.unsqueeze(-1) * f, -m_i.unsqueeze(-1) * f)}

@@ -5,7 +5,7 @@ from typing import Sequence
 
 import torch
 
-from ..operators import PairCache, dot, scatter
+from ..operators import PairCache, dot, scatter_all
 from ..state import Kind, State
 from .base import SetTerm
 
@@ -39,8 +39,8 @@ class WallPressure(SetTerm):
         (p_i, p_j), (rho_i, rho_j) = pc.gather("p"), pc.gather("rho")
         # r_wf . (g - a): for a wall at i, r_wf = r_ij; for a wall at j, r_wf = -r_ij
         rg = dot(pc.pairs.rij, g.expand_as(pc.pairs.rij))
-        num = scatter(state.n, pc.pairs, w_at_i * (p_j + rho_j * rg), w_at_j * (p_i - rho_i * rg))
-        den = scatter(state.n, pc.pairs, w_at_i, w_at_j)
+        num, den = scatter_all(state.n, pc.pairs, [(w_at_i * (p_j + rho_j * rg), w_at_j * (p_i - rho_i * rg)),
+                                                   (w_at_i, w_at_j)])
         is_wall = state.is_kind(Kind.WALL)
         p_wall = num / den.clamp_min(torch.finfo(den.dtype).tiny)
         p = torch.where(is_wall, p_wall, state["p"])
@@ -59,8 +59,9 @@ class WallGhostVelocity(SetTerm):
     def __call__(self, state: State, pc: PairCache):
         w_at_i, w_at_j = _fluid_to_wall(state, pc)
         v_i, v_j = pc.gather("v")
-        num = scatter(state.n, pc.pairs, w_at_i.unsqueeze(-1) * v_j, w_at_j.unsqueeze(-1) * v_i)
-        den = scatter(state.n, pc.pairs, w_at_i, w_at_j).clamp_min(torch.finfo(v_i.dtype).tiny)
+        num, den = scatter_all(state.n, pc.pairs, [(w_at_i.unsqueeze(-1) * v_j, w_at_j.unsqueeze(-1) * v_i),
+                                                   (w_at_i, w_at_j)])
+        den = den.clamp_min(torch.finfo(v_i.dtype).tiny)
         v = state["v"]
         v_ghost = 2.0 * v - num / den.unsqueeze(-1)
         return {"v_ghost": torch.where(state.is_kind(Kind.WALL).unsqueeze(-1), v_ghost, v)}

@@ -1,0 +1,62 @@
+"""Adami et al. (2012) wall model: extrapolated wall pressure and ghost velocity."""
+import torch
+
+from torchsph.kernels import get_kernel
+from torchsph.neighbours import Box, find_pairs
+from torchsph.operators import PairCache
+from torchsph.eos import Tait
+from torchsph.scenes import make_scene
+from torchsph.state import Kind, State
+from torchsph.terms import WallGhostVelocity, WallPressure
+
+G, RHO0 = 9.81, 1000.0
+
+
+def _tank_state(dx=0.05, depth=1.0):
+    scene = make_scene("hydrostatic_tank", dx=dx, depth=depth)
+    x = scene.fields["x"]
+    z = x[:, -1]
+    p = RHO0 * G * (depth - z)  # exact hydrostatic field, continued into the wall
+    fields = dict(scene.fields, p=torch.where(scene.kind == Kind.FLUID, p, torch.zeros_like(p)))
+    state = State(fields, scene.kind)
+    kern = get_kernel("wendland", 2)
+    h = 1.5 * dx
+    box = Box.from_bounds(scene.box_lo, scene.box_hi, dtype=x.dtype)
+    pairs = find_pairs(x, kern.support(h), box, exclude=scene.kind != Kind.FLUID)
+    return state, PairCache(pairs, state, kern, h), p, scene
+
+
+def test_wall_pressure_extrapolates_hydrostatics_into_the_floor():
+    state, cache, p_exact, scene = _tank_state()
+    out = WallPressure(Tait(RHO0, 31.3), [0.0, -G])(state, cache)
+    x = state["x"]
+    # floor particles under the middle of the tank, away from the corners, that see fluid
+    floor = (scene.kind == Kind.WALL) & (x[:, 1] < 0) & (x[:, 0] > 0.2) & (x[:, 0] < 0.8) & (x[:, 1] > -0.1)
+    err = (out["p"][floor] - p_exact[floor]).abs().max() / (RHO0 * G)
+    assert err < 0.01  # within 1 cm of water column of the exact value
+    # the wall density is the inverse equation of state of the wall pressure
+    torch.testing.assert_close(out["rho"][floor], Tait(RHO0, 31.3).density(out["p"][floor]))
+
+
+def test_wall_moving_with_gravity_sees_no_hydrostatic_term():
+    state, cache, _, scene = _tank_state()
+    free_fall = WallPressure(Tait(RHO0, 31.3), [0.0, -G], wall_acceleration=[0.0, -G])(state, cache)
+    floor = (scene.kind == Kind.WALL) & (state["x"][:, 1] < 0) & (state["x"][:, 1] > -0.1) \
+        & (state["x"][:, 0] > 0.2) & (state["x"][:, 0] < 0.8)
+    # (g - a_w) = 0: the wall pressure is the kernel average of the fluid pressure, below the exact one
+    assert (free_fall["p"][floor] < RHO0 * G * (1.0 - state["x"][floor, 1])).all()
+    assert (free_fall["p"][floor] > 0).all()
+
+
+def test_ghost_velocity_mirrors_the_fluid_for_no_slip():
+    state, cache, _, scene = _tank_state()
+    v = torch.zeros_like(state["x"])
+    v[scene.kind == Kind.FLUID, 0] = 1.0  # uniform shear-free slip velocity along the floor
+    state = state.replace(fields={"v": v})
+    cache.refresh(state, ["v"])
+    out = WallGhostVelocity()(state, cache)["v_ghost"]
+    seen = (scene.kind == Kind.WALL) & (state["x"][:, 1] < 0) & (state["x"][:, 1] > -0.1) \
+        & (state["x"][:, 0] > 0.2) & (state["x"][:, 0] < 0.8)
+    # v_ghost = 2 v_w - v~ = -1 for a fixed wall under fluid moving at +1
+    torch.testing.assert_close(out[seen, 0], torch.full_like(out[seen, 0], -1.0))
+    assert (out[scene.kind == Kind.FLUID] == v[scene.kind == Kind.FLUID]).all()
