@@ -19,7 +19,7 @@ import sys
 import time
 
 # dx giving about 10k, 50k and 200k particles (fluid + walls) for the unit dam break
-SIZES_2D = {"10k": 1 / 65, "50k": 1 / 150, "200k": 1 / 310}
+SIZES_2D = {"10k": 1 / 65, "17k": 1 / 84, "50k": 1 / 150, "200k": 1 / 310}
 SIZES_3D = {"50k": 1 / 19}
 
 
@@ -73,7 +73,7 @@ def run_external(cmd: str) -> dict:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--sizes", default="10k,50k,200k", help="2-D sizes among 10k,50k,200k")
+    ap.add_argument("--sizes", default="10k,50k,200k", help="2-D sizes among 10k,17k,50k,200k")
     ap.add_argument("--sizes-3d", default="50k", help="3-D sizes (empty for none)")
     ap.add_argument("--steps", type=int, default=40)
     ap.add_argument("--dtype", default="float32")

@@ -134,7 +134,9 @@ class Solver:
         if pair_rates:  # one scatter for all pair contributions of all rates
             names = list(pair_rates)
             summed = [(sum(r.to_i for r in pair_rates[k]), sum(r.to_j for r in pair_rates[k])) for k in names]
-            for k, v in zip(names, scatter_all(state.n, pairs, summed)):
+            scattered = self._timed("scatter_rates", scatter_all, state.n, pairs, summed) if timed \
+                else scatter_all(state.n, pairs, summed)
+            for k, v in zip(names, scattered):
                 rates[k] = rates[k] + v if k in rates else v
         if timed:
             self.pair_quantities |= cache.computed

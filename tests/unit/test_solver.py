@@ -17,6 +17,7 @@ def test_scene_without_viscosity_never_builds_or_allocates_it():
     assert "laminar_viscosity" not in names and "wall_ghost_velocity" not in names
     assert "laminar_viscosity" not in solver.term_report()
     assert "v_ghost" not in solver.state.fields
+    assert not any("v_ghost" in q for q in solver.pair_quantities)  # never gathered either
     assert {"continuity", "pressure_force", "gravity", "density_diffusion"} <= set(solver.term_report())
 
 
