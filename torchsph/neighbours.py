@@ -562,16 +562,24 @@ class NeighbourList:
         # one scalar host sync per call (acceptable: decides whether to rebuild)
         return bool(d2.item() > (0.5 * self.skin) ** 2)
 
-    def pairs(self, x: Tensor) -> Pairs:
-        """Candidate pairs (r < radius + skin at build time), rij/r from the current x."""
-        n = x.shape[0]
+    def candidates(self, x: Tensor) -> Tuple[Tensor, Tensor]:
+        """Candidate pair indices (i, j) with r < radius + skin at the last build; rebuilds when needed."""
         if self._needs_rebuild(x):
             self._i, self._j, self.last_candidates = _cell_search(
                 x.detach(), self.radius + self.skin, self.box, self._exclude
             )
             self._x_ref = x.detach().clone()
             self.n_builds += 1
-        if self._i.numel() == 0:
-            return _empty_pairs(x, n)
-        rij, r = _geometry(x, self._i, self._j, self.box)
-        return Pairs(self._i, self._j, rij, r, n)
+        return self._i, self._j
+
+    def pairs(self, x: Tensor) -> Pairs:
+        """Candidate pairs (r < radius + skin at build time), rij/r from the current x."""
+        return pairs_from_indices(x, *self.candidates(x), self.box)
+
+
+def pairs_from_indices(x: Tensor, i: Tensor, j: Tensor, box: Box) -> Pairs:
+    """Pairs with rij, r gathered from x for given indices (differentiable; traceable by torch.compile)."""
+    if i.numel() == 0:
+        return _empty_pairs(x, x.shape[0])
+    rij, r = _geometry(x, i, j, box)
+    return Pairs(i, j, rij, r, x.shape[0])

@@ -33,6 +33,20 @@ class PairRate(NamedTuple):
     to_j: Tensor
 
 
+def select_contact(wall: Tensor, i: Tensor, j: Tensor) -> tuple[Tensor, Tensor]:
+    """Positions of the pairs (i, j) with exactly one wall end, and whether that end is i
+    (for PairCache.contact)."""
+    wall_i, wall_j = wall[i], wall[j]
+    index = torch.nonzero(wall_i != wall_j).squeeze(-1)
+    return index, wall_i[index]
+
+
+def sum_to_i(n: int, pairs: Pairs, to_i: Tensor) -> Tensor:
+    """out[i] += to_i: the one-sided pair sum of a relation whose receivers are all at i."""
+    out = torch.zeros((n,) + to_i.shape[1:], dtype=to_i.dtype, device=to_i.device)
+    return out.index_add(0, pairs.i, to_i)
+
+
 def scatter_all(n: int, pairs: Pairs, parts: list[tuple[Tensor, Tensor]]) -> list[Tensor]:
     """Several scatters in one pass: parts of shapes (P, ...) are flattened side by side, summed
     over pairs with one index_add per end, and split back to (n, ...) each."""
@@ -69,10 +83,29 @@ class PairCache:
     (rho_i, rho_j); `cache.computed` lists what was evaluated (tests assert on it).
     """
 
-    def __init__(self, pairs: Pairs, state: State, kernel: Kernel, h: float):
+    def __init__(self, pairs: Pairs, state: State, kernel: Kernel, h: float,
+                 contact: tuple[Tensor, Tensor] | None = None):
         self.pairs, self.state, self.kernel, self.h = pairs, state, kernel, h
+        self._contact_index = contact
+        self._contact: PairCache | None = None
         self._values: dict[str, Tensor] = {}
         self._gathered: dict[str, tuple[Tensor, Tensor]] = {}
+
+    @property
+    def contact(self) -> "PairCache":
+        """The fluid-wall pairs only, oriented wall (i) -> fluid (j), with their own lazy cache:
+        the contact relation of SPHinXsys, so wall terms cost the few pairs at walls, not all pairs.
+        Built from (positions in the pair list, wall-is-i flags) that the solver selects once per
+        neighbour-list build."""
+        if self._contact is None:
+            index, wall_is_i = self._contact_index
+            p = self.pairs
+            i, j = p.i[index], p.j[index]
+            sign = torch.where(wall_is_i, 1.0, -1.0).to(p.rij.dtype).unsqueeze(-1)
+            oriented = Pairs(torch.where(wall_is_i, i, j), torch.where(wall_is_i, j, i),
+                             sign * p.rij[index], p.r[index], p.n)
+            self._contact = PairCache(oriented, self.state, self.kernel, self.h)
+        return self._contact
 
     # name -> recipe; each recipe may ask the cache for what it depends on
     RECIPES: dict[str, Callable[["PairCache"], Tensor]] = {
@@ -93,6 +126,8 @@ class PairCache:
     def refresh(self, state: State, changed) -> None:
         """A set term replaced some fields: drop their stale gathers."""
         self.state = state
+        if self._contact is not None:
+            self._contact.refresh(state, changed)
         for name in changed:
             self._gathered.pop(name, None)
             self._values.pop(f"{name}_ij", None)

@@ -16,8 +16,8 @@ import torch
 from .diagnostics import SimulationError, check_health, fluid_totals
 from .integrators import RATES, AdaptiveTimeStep, KickDriftKick
 from .kernels import get_kernel
-from .neighbours import Box, NeighbourList
-from .operators import PairCache, PairRate, scatter_all
+from .neighbours import Box, NeighbourList, pairs_from_indices
+from .operators import PairCache, PairRate, scatter_all, select_contact
 from .scenes.base import Scene
 from .schemes import Physics, build_terms, check_inputs, effects_of
 from .state import Kind, State
@@ -65,6 +65,7 @@ class Solver:
         self.calls: dict[str, int] = defaultdict(int)
         self.pair_quantities: set[str] = set()
         self.last_pair_count = 0
+        self._contact_build = -1
         self._compiled = torch.compile(self._apply_terms, dynamic=True) if compile else None
         self.state = self.evaluate(self.state)
         self.initial_totals = {k: v.detach().clone() for k, v in fluid_totals(self.state, self.physics.g).items()}
@@ -106,16 +107,29 @@ class Solver:
 
     def evaluate(self, state: State) -> State:
         """Run the set terms, then sum the rate terms; returns the state with set fields and rates."""
-        pairs = self._timed("neighbours", self.neighbours.pairs, state["x"])
-        self.last_pair_count = pairs.count
+        i, j = self._timed("neighbours", self.neighbours.candidates, state["x"])
+        self.last_pair_count = i.numel()
+        contact = self._contact_pairs(state, i, j)
         if self._compiled is None:
-            return self._apply_terms(state, pairs)
+            return self._apply_terms(state, i, j, contact)
         for kind in (Kind.FLUID, Kind.WALL):
             state.is_kind(kind)  # fill the mask cache outside the compiled graph
-        return self._timed("terms (compiled)", self._compiled, state, pairs)
+        return self._timed("terms (compiled)", self._compiled, state, i, j, contact)
 
-    def _apply_terms(self, state: State, pairs) -> State:
-        cache = PairCache(pairs, state, self.kernel, self.h)
+    def _contact_pairs(self, state: State, i, j):
+        """Positions of the fluid-wall pairs in the pair list and whether the wall is at i,
+        selected once per neighbour-list build (the list is fixed between builds)."""
+        if self._contact_build != self.neighbours.n_builds:
+            self._contact = select_contact(state.is_kind(Kind.WALL), i, j)
+            self._contact_build = self.neighbours.n_builds
+        return self._contact
+
+    def _apply_terms(self, state: State, i, j, contact) -> State:
+        """All terms on the candidate pairs (i, j); the pair geometry is gathered here, so under
+        torch.compile it fuses with the terms that use it."""
+        pairs = self._timed("pair_geometry", pairs_from_indices, state["x"], i, j, self.box) \
+            if self._compiled is None else pairs_from_indices(state["x"], i, j, self.box)
+        cache = PairCache(pairs, state, self.kernel, self.h, contact)
         rates: dict[str, torch.Tensor] = {}
         pair_rates: dict[str, list] = {}
         timed = self._compiled is None

@@ -3,7 +3,7 @@ import torch
 
 from torchsph.kernels import get_kernel
 from torchsph.neighbours import Box, find_pairs
-from torchsph.operators import PairCache
+from torchsph.operators import PairCache, select_contact
 from torchsph.eos import Tait
 from torchsph.scenes import make_scene
 from torchsph.state import Kind, State
@@ -23,7 +23,8 @@ def _tank_state(dx=0.05, depth=1.0):
     h = 1.5 * dx
     box = Box.from_bounds(scene.box_lo, scene.box_hi, dtype=x.dtype)
     pairs = find_pairs(x, kern.support(h), box, exclude=scene.kind != Kind.FLUID)
-    return state, PairCache(pairs, state, kern, h), p, scene
+    contact = select_contact(scene.kind == Kind.WALL, pairs.i, pairs.j)
+    return state, PairCache(pairs, state, kern, h, contact), p, scene
 
 
 def test_wall_pressure_extrapolates_hydrostatics_into_the_floor():

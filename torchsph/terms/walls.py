@@ -5,16 +5,9 @@ from typing import Sequence
 
 import torch
 
-from ..operators import PairCache, dot, scatter_all
+from ..operators import PairCache, dot, sum_to_i
 from ..state import Kind, State
 from .base import SetTerm
-
-
-def _fluid_to_wall(state: State, pc: PairCache):
-    """Pair weights W_wf for (wall i, fluid j) and (fluid i, wall j) pairs, as two (P,) tensors."""
-    (f_i, f_j), (w_i, w_j) = pc.gather_kind(Kind.FLUID), pc.gather_kind(Kind.WALL)
-    w = pc["W"]
-    return w * (w_i & f_j), w * (f_i & w_j)
 
 
 class WallPressure(SetTerm):
@@ -33,14 +26,12 @@ class WallPressure(SetTerm):
         self.g_minus_a = tuple(float(gc) - float(ac) for gc, ac in zip(g, a))
 
     def __call__(self, state: State, pc: PairCache):
-        x = state["x"]
-        g = torch.tensor(self.g_minus_a, dtype=x.dtype, device=x.device)
-        w_at_i, w_at_j = _fluid_to_wall(state, pc)  # wall at i (fluid j), wall at j (fluid i)
-        (p_i, p_j), (rho_i, rho_j) = pc.gather("p"), pc.gather("rho")
-        # r_wf . (g - a): for a wall at i, r_wf = r_ij; for a wall at j, r_wf = -r_ij
-        rg = dot(pc.pairs.rij, g.expand_as(pc.pairs.rij))
-        num, den = scatter_all(state.n, pc.pairs, [(w_at_i * (p_j + rho_j * rg), w_at_j * (p_i - rho_i * rg)),
-                                                   (w_at_i, w_at_j)])
+        wf = pc.contact  # wall i, fluid j, r_ij = r_wf
+        g = torch.tensor(self.g_minus_a, dtype=wf.pairs.rij.dtype, device=wf.pairs.rij.device)
+        w, p_f, rho_f = wf["W"], wf.gather("p")[1], wf.gather("rho")[1]
+        rg = dot(wf.pairs.rij, g.expand_as(wf.pairs.rij))
+        num = sum_to_i(state.n, wf.pairs, torch.stack([w * (p_f + rho_f * rg), w], dim=-1))
+        num, den = num.unbind(-1)
         is_wall = state.is_kind(Kind.WALL)
         p_wall = num / den.clamp_min(torch.finfo(den.dtype).tiny)
         p = torch.where(is_wall, p_wall, state["p"])
@@ -57,11 +48,10 @@ class WallGhostVelocity(SetTerm):
     writes = ("v_ghost",)
 
     def __call__(self, state: State, pc: PairCache):
-        w_at_i, w_at_j = _fluid_to_wall(state, pc)
-        v_i, v_j = pc.gather("v")
-        num, den = scatter_all(state.n, pc.pairs, [(w_at_i.unsqueeze(-1) * v_j, w_at_j.unsqueeze(-1) * v_i),
-                                                   (w_at_i, w_at_j)])
-        den = den.clamp_min(torch.finfo(v_i.dtype).tiny)
+        wf = pc.contact
+        w, v_f = wf["W"], wf.gather("v")[1]
+        sums = sum_to_i(state.n, wf.pairs, torch.cat([w.unsqueeze(-1) * v_f, w.unsqueeze(-1)], dim=-1))
+        num, den = sums[:, :-1], sums[:, -1].clamp_min(torch.finfo(v_f.dtype).tiny)
         v = state["v"]
         v_ghost = 2.0 * v - num / den.unsqueeze(-1)
         return {"v_ghost": torch.where(state.is_kind(Kind.WALL).unsqueeze(-1), v_ghost, v)}
