@@ -9,9 +9,7 @@ import torch
 
 from .state import Kind, State
 
-# fields the integrator advances and the rate that drives each
-INTEGRATED = {"x": "v", "v": "dv", "rho": "drho"}
-RATES = ("dv", "drho")
+RATES = ("dv", "drho")  # the rates the integrator consumes (for x, v and rho)
 
 
 class KickDriftKick:

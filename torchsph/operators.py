@@ -66,11 +66,6 @@ def dot(a: Tensor, b: Tensor) -> Tensor:
     return out
 
 
-def outer(a: Tensor, b: Tensor) -> Tensor:
-    """Batched outer product (P, d) x (P, d) -> (P, d, d)."""
-    return a.unsqueeze(-1) * b.unsqueeze(-2)
-
-
 def _bcast(t: Tensor, like: Tensor) -> Tensor:
     """Append singleton dims to a per-pair scalar so it multiplies a (P, ...) tensor."""
     return t.reshape(t.shape + (1,) * (like.dim() - t.dim()))

@@ -7,7 +7,7 @@ so an effect that is off costs nothing and allocates nothing.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Callable, Sequence
 
 from . import eos as eos_module

@@ -8,7 +8,6 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from enum import IntEnum
 
-import torch
 from torch import Tensor
 
 
@@ -64,15 +63,3 @@ class State:
         for key, value in updates.items():
             setattr(out, key, value)
         return out
-
-    def to(self, device=None, dtype=None) -> "State":
-        """Move to a device / cast floating fields to a dtype."""
-        def cast(t: Tensor) -> Tensor:
-            return t.to(device=device, dtype=dtype if t.is_floating_point() else None)
-        return State({k: cast(v) for k, v in self.fields.items()}, self.kind.to(device),
-                     self.time, self.step, self.dt)
-
-    def total(self, name: str, where: Tensor | None = None) -> Tensor:
-        """Sum of a field over all particles or a mask."""
-        t = self.fields[name]
-        return (t if where is None else t[where]).sum(0)

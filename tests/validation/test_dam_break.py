@@ -11,7 +11,6 @@ import math
 
 import numpy as np
 import pytest
-import torch
 
 from torchsph.scenes import make_scene
 from torchsph.solver import Solver

@@ -3,9 +3,18 @@ from __future__ import annotations
 
 import torch
 
-from ..operators import PairCache, PairRate, dot, outer, scatter_all, small_adjugate
+from ..operators import PairCache, PairRate, dot, scatter, small_adjugate
 from ..state import Kind, State
 from .base import RateTerm, SetTerm
+
+
+def _symmetric_columns(d: int, device) -> torch.Tensor:
+    """For each entry (a, b) of a d x d symmetric matrix, its column among the triu_indices entries."""
+    col = torch.zeros(d, d, dtype=torch.long)
+    a, b = torch.triu_indices(d, d)
+    col[a, b] = torch.arange(a.numel())
+    col[b, a] = torch.arange(a.numel())
+    return col.reshape(-1).to(device)
 
 
 class RenormalisedDensityGradient(SetTerm):
@@ -14,7 +23,7 @@ class RenormalisedDensityGradient(SetTerm):
     Antuono et al. 2010 eq. 5). Sums run over fluid and wall neighbours: wall densities come from the
     wall model's extrapolation, so a hydrostatic field stays linear across the wall and its gradient
     is exact there. Where L_i^-1 is near-singular (few neighbours at a free surface) the plain
-    difference gradient is used instead; `fallbacks` counts those particles.
+    difference gradient is used instead.
     """
 
     name = "renormalised_density_gradient"
@@ -26,18 +35,19 @@ class RenormalisedDensityGradient(SetTerm):
 
     def __call__(self, state: State, pc: PairCache):
         (rho_i, rho_j), (m_i, m_j) = pc.gather("rho"), pc.gather("m")
-        g = pc["gradW"]
-        vol_i, vol_j = m_i / rho_i, m_j / rho_j
-        # grad_j W_ji (x) (x_i - x_j) = grad_i W_ij (x) (x_j - x_i): both ends get -g (x) r_ij
-        gm = -outer(g, pc.pairs.rij)
-        dg = (rho_j - rho_i).unsqueeze(-1) * g
-        moment, raw = scatter_all(state.n, pc.pairs, [(vol_j[:, None, None] * gm, vol_i[:, None, None] * gm),
-                                                      (vol_j.unsqueeze(-1) * dg, vol_i.unsqueeze(-1) * dg)])
+        rij, d = pc.pairs.rij, state.dim
+        # grad_i W_ij (x) (x_j - x_i) = -F r_ij (x) r_ij is symmetric and the same seen from j, as is
+        # (rho_j - rho_i) grad_i W_ij: one row per pair of the d(d+1)/2 moment entries and the d
+        # gradient entries, scattered to both ends with the other end's volume
+        a, b = torch.triu_indices(d, d, device=rij.device)
+        q = torch.cat([-rij[:, a] * rij[:, b], (rho_j - rho_i).unsqueeze(-1) * rij], dim=1) * pc["F"].unsqueeze(-1)
+        sums = scatter(state.n, pc.pairs, (m_j / rho_j).unsqueeze(-1) * q, (m_i / rho_i).unsqueeze(-1) * q)
+        moment = sums[:, _symmetric_columns(d, rij.device)].view(-1, d, d)
+        raw = sums[:, a.numel():]
         adj, det = small_adjugate(moment)
         ok = (det.abs() > self.det_min) & state.is_kind(Kind.FLUID)
         inverse = adj / torch.where(ok, det, torch.ones_like(det))[:, None, None]
         grad = (inverse @ raw.unsqueeze(-1)).squeeze(-1)
-        self.fallbacks = (~ok & state.is_kind(Kind.FLUID)).sum()
         fluid = state.is_kind(Kind.FLUID).unsqueeze(-1)
         return {"grad_rho": torch.where(fluid, torch.where(ok.unsqueeze(-1), grad, raw), torch.zeros_like(raw))}
 
@@ -61,8 +71,9 @@ class DensityDiffusion(RateTerm):
 
     def __call__(self, state: State, pc: PairCache):
         (rho_i, rho_j), (m_i, m_j), (gr_i, gr_j) = pc.gather("rho"), pc.gather("m"), pc.gather("grad_rho")
-        f_i, f_j = (f.unsqueeze(-1) for f in pc.gather_kind(Kind.FLUID))
-        grad_sum = torch.where(f_i, gr_i, gr_j) + torch.where(f_j, gr_j, gr_i)
-        psi = (-2.0 * (rho_j - rho_i) / pc.pairs.r.square()).unsqueeze(-1) * pc.pairs.rij - grad_sum
-        s = self.coef * dot(psi, pc["gradW"])
+        f_i, f_j = pc.gather_kind(Kind.FLUID)
+        rij = pc.pairs.rij
+        gi, gj = dot(gr_i, rij), dot(gr_j, rij)
+        # with grad_i W_ij = F_ij r_ij: psi_ij . grad_i W_ij = F_ij [-2 (rho_j - rho_i) - (g_i + g_j) . r_ij]
+        s = self.coef * pc["F"] * (-2.0 * (rho_j - rho_i) - torch.where(f_i, gi, gj) - torch.where(f_j, gj, gi))
         return {"drho": PairRate(s * m_j / rho_j, -s * m_i / rho_i)}
