@@ -49,6 +49,10 @@ class Solver:
         self.kernel = get_kernel(kernel, scene.dim)
         self.h = (h_over_dx or H_OVER_DX[kernel]) * scene.dx
         params = dict(scene.physics, **(physics or {}))
+        unknown = sorted(set(params) - set(Physics.__dataclass_fields__) | ({"h"} & set(params)))
+        if unknown:
+            allowed = sorted(set(Physics.__dataclass_fields__) - {"h"})
+            raise ValueError(f"unknown physics parameter(s) {unknown}; allowed: {allowed} (h comes from h_over_dx)")
         self.physics = Physics(h=self.h, **params)
         self.effects = effects_of(scene.effects, scheme)
         self.terms = build_terms(self.effects, self.physics, scene.has_walls)

@@ -61,6 +61,7 @@ def test_fields_not_needed_are_not_allocated():
 @pytest.mark.parametrize("bad, match", [
     ({"scheme": "nope"}, "unknown scheme 'nope'"),
     ({"kernel": "nope"}, "nope"),
+    ({"physics": {"viscosity": 1.0}}, r"unknown physics parameter\(s\) \['viscosity'\]"),
 ])
 def test_bad_names_are_refused(bad, match):
     with pytest.raises(ValueError, match=match):
