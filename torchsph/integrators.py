@@ -7,6 +7,7 @@ from typing import Callable
 
 import torch
 
+from .operators import dot
 from .state import Kind, State
 
 RATES = ("dv", "drho")  # the rates the integrator consumes (for x, v and rho)
@@ -59,8 +60,8 @@ class AdaptiveTimeStep:
 
     def limits(self, state: State) -> dict[str, float]:
         fluid = state.is_kind(Kind.FLUID)
-        vmax = state["v"][fluid].norm(dim=-1).max()
-        amax = state["dv"][fluid].norm(dim=-1).max().clamp_min(1e-30)
+        vmax = torch.where(fluid, dot(state["v"], state["v"]), 0.0).max().sqrt()
+        amax = torch.where(fluid, dot(state["dv"], state["dv"]), 0.0).max().sqrt().clamp_min(1e-30)
         both = torch.stack([self.cfl_acoustic * self.h / (self.c0 + vmax),
                             self.cfl_force * torch.sqrt(self.h / amax)]).tolist()  # one sync per step
         nu = float(self.nu)

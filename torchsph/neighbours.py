@@ -89,8 +89,10 @@ class Box:
         if not 1 <= lo.numel() <= 3:
             raise ValueError("Box dimension must be 1, 2 or 3")
         self.lo, self.hi, self.periodic = lo, hi, per
-        self._host_key = None
-        self._host_val = None
+        # Python copies for shape decisions (one device sync, here): a Box is not modified afterwards,
+        # and plain attributes keep the pair geometry traceable by torch.compile
+        self._host_val = (lo.detach().double().cpu().tolist(), hi.detach().double().cpu().tolist(),
+                          [bool(p) for p in per.cpu().tolist()])
 
     @classmethod
     def from_bounds(cls, lo, hi, periodic=None, device=None, dtype=None) -> "Box":
@@ -116,17 +118,7 @@ class Box:
         return self.hi - self.lo
 
     def _host(self) -> Tuple[List[float], List[float], List[bool]]:
-        """Python copies of lo/hi/periodic (one device sync, cached until the tensors change)."""
-        key = (
-            id(self.lo), self.lo._version,
-            id(self.hi), self.hi._version,
-            id(self.periodic), self.periodic._version,
-        )
-        if key != self._host_key:
-            lo = self.lo.detach().double().cpu().tolist()
-            hi = self.hi.detach().double().cpu().tolist()
-            per = [bool(p) for p in self.periodic.cpu().tolist()]
-            self._host_key, self._host_val = key, (lo, hi, per)
+        """Python copies of lo / hi / periodic, made when the box was built."""
         return self._host_val
 
     def _lengths_like(self, t: Tensor) -> Tensor:
