@@ -41,8 +41,8 @@ class KickDriftKick:
         out = evaluate(predicted)
         v_new = v_half + half * out["dv"] * mv
         rho_new = torch.where(moving, rho_half + half * out["drho"], out["rho"])
-        return out.replace(fields={"v": v_new, "rho": rho_new}, time=state.time + dt,
-                           step=state.step + 1, dt=dt)
+        # time, step and dt are the caller's bookkeeping (kept out of compiled graphs)
+        return out.replace(fields={"v": v_new, "rho": rho_new})
 
 
 @dataclass

@@ -70,7 +70,8 @@ class Solver:
         self.pair_quantities: set[str] = set()
         self.last_pair_count = 0
         self._contact_build = -1
-        self._compiled = torch.compile(self._apply_terms, dynamic=True) if compile else None
+        self._wrap = self.box.wrap if any(scene.periodic) else None
+        self._compiled = torch.compile(self._advance, dynamic=True) if compile else None
         self.state = self.evaluate(self.state)
         self.initial_totals = {k: v.detach().clone() for k, v in fluid_totals(self.state, self.physics.g).items()}
 
@@ -111,14 +112,13 @@ class Solver:
 
     def evaluate(self, state: State) -> State:
         """Run the set terms, then sum the rate terms; returns the state with set fields and rates."""
+        return self._apply_terms(state, *self._candidates(state))
+
+    @torch._dynamo.disable  # data-dependent search: runs eagerly between the compiled parts of a step
+    def _candidates(self, state: State):
         i, j = self._timed("neighbours", self.neighbours.candidates, state["x"])
         self.last_pair_count = i.numel()
-        contact = self._contact_pairs(state, i, j)
-        if self._compiled is None:
-            return self._apply_terms(state, i, j, contact)
-        for kind in (Kind.FLUID, Kind.WALL):
-            state.is_kind(kind)  # fill the mask cache outside the compiled graph
-        return self._timed("terms (compiled)", self._compiled, state, i, j, contact)
+        return i, j, self._contact_pairs(state, i, j)
 
     def _contact_pairs(self, state: State, i, j):
         """Positions of the fluid-wall pairs in the pair list and whether the wall is at i,
@@ -131,12 +131,12 @@ class Solver:
     def _apply_terms(self, state: State, i, j, contact) -> State:
         """All terms on the candidate pairs (i, j); the pair geometry is gathered here, so under
         torch.compile it fuses with the terms that use it."""
+        timed = self._compiled is None
         pairs = self._timed("pair_geometry", pairs_from_indices, state["x"], i, j, self.box) \
-            if self._compiled is None else pairs_from_indices(state["x"], i, j, self.box)
+            if timed else pairs_from_indices(state["x"], i, j, self.box)
         cache = PairCache(pairs, state, self.kernel, self.h, contact)
         rates: dict[str, torch.Tensor] = {}
         pair_rates: dict[str, list] = {}
-        timed = self._compiled is None
         for term in self.terms:
             args = (state, cache if term.uses_pairs else None)
             out = self._timed(term.name, term, *args) if timed else term(*args)
@@ -164,8 +164,17 @@ class Solver:
 
     # ---- time stepping ----
     def advance(self, state: State, dt: float) -> State:
-        wrap = self.box.wrap if bool(self.box.periodic.any()) else None
-        return self.integrator.step(state, dt, self.evaluate, wrap)
+        """One time step; compiled, it runs as two fused graphs around the eager neighbour search."""
+        if self._compiled is None:
+            new = self._advance(state, dt)
+        else:
+            for kind in (Kind.FLUID, Kind.WALL):
+                state.is_kind(kind)  # fill the mask cache outside the compiled graphs
+            new = self._timed("step (compiled)", self._compiled, state, dt)
+        return new.replace(time=state.time + dt, step=state.step + 1, dt=dt)
+
+    def _advance(self, state: State, dt: float) -> State:
+        return self.integrator.step(state, dt, self.evaluate, self._wrap)
 
     def check(self, state: State) -> None:
         check_health(state, self.box.lo, self.box.hi, self.box.periodic)
