@@ -170,7 +170,10 @@ class Solver:
         else:
             for kind in (Kind.FLUID, Kind.WALL):
                 state.is_kind(kind)  # fill the mask cache outside the compiled graphs
-            new = self._timed("step (compiled)", self._compiled, state, dt)
+            # dt goes in as a tensor: a Python float carried across the graph break came out wrong
+            # in the resumed graph (torch 2.13, seen as a wrong final kick)
+            dt_t = torch.tensor(dt, dtype=self.dtype, device=self.device)
+            new = self._timed("step (compiled)", self._compiled, state, dt_t)
         return new.replace(time=state.time + dt, step=state.step + 1, dt=dt)
 
     def _advance(self, state: State, dt: float) -> State:

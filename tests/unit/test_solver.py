@@ -109,3 +109,17 @@ def test_step_reports_terms_and_time():
 def test_periodic_box_smaller_than_twice_the_support_is_refused():
     with pytest.raises(ValueError, match="periodic axis 0 is 1 m long"):
         Solver(periodic_box(n=5, dim=2))
+
+
+def test_compiled_step_matches_eager():
+    """torch.compile fuses the step; it must compute the same physics as the eager terms."""
+    runs = {}
+    for compile in (False, True):
+        solver = Solver(make_scene("dam_break_2d", dx=0.1), scheme="delta_sph", compile=compile)
+        solver.run(t_end=1.0, max_steps=8)
+        runs[compile] = solver
+    eager, fused = runs[False].state, runs[True].state
+    assert fused.step == eager.step == 8 and fused.time == eager.time
+    for name in ("x", "v", "rho", "p"):
+        torch.testing.assert_close(fused[name], eager[name], rtol=1e-10, atol=1e-10)
+    assert "step (compiled)" in runs[True].term_report()
