@@ -163,6 +163,7 @@ class Pairs:
     rij: Tensor  # (P, d) x_i - x_j, minimum image on periodic axes (differentiable)
     r: Tensor  # (P,) |rij| (differentiable)
     n: int  # number of particles
+    reducers: Optional[Tuple[Tensor, Tensor]] = None  # optional (n, P) sparse sums over i and j (operators.scatter)
 
     @property
     def count(self) -> int:
@@ -569,9 +570,9 @@ class NeighbourList:
         return pairs_from_indices(x, *self.candidates(x), self.box)
 
 
-def pairs_from_indices(x: Tensor, i: Tensor, j: Tensor, box: Box) -> Pairs:
+def pairs_from_indices(x: Tensor, i: Tensor, j: Tensor, box: Box, reducers=None) -> Pairs:
     """Pairs with rij, r gathered from x for given indices (differentiable; traceable by torch.compile)."""
     if i.numel() == 0:
         return _empty_pairs(x, x.shape[0])
     rij, r = _geometry(x, i, j, box)
-    return Pairs(i, j, rij, r, x.shape[0])
+    return Pairs(i, j, rij, r, x.shape[0], reducers)

@@ -9,6 +9,7 @@ shares them between the terms of a step, so a quantity no term asks for is never
 """
 from __future__ import annotations
 
+import warnings
 from typing import Callable, NamedTuple
 
 import torch
@@ -20,9 +21,30 @@ from .state import Kind, State
 
 
 def scatter(n: int, pairs: Pairs, to_i: Tensor, to_j: Tensor) -> Tensor:
-    """out[i] += to_i and out[j] += to_j for every pair; shapes (P, ...) -> (n, ...)."""
+    """out[i] += to_i and out[j] += to_j for every pair; shapes (P, ...) -> (n, ...).
+
+    With `pairs.reducers` (sparse (n, P) matrices of ones, see `pair_sum_matrices`) the sums are two
+    sparse-dense products: deterministic, and on CPU several times faster than index_add."""
+    if pairs.reducers is not None:
+        a_i, a_j = pairs.reducers
+        flat_i, flat_j = to_i.reshape(to_i.shape[0], -1), to_j.reshape(to_j.shape[0], -1)
+        return (a_i @ flat_i + a_j @ flat_j).reshape((n,) + to_i.shape[1:])
     out = torch.zeros((n,) + to_i.shape[1:], dtype=to_i.dtype, device=to_i.device)
     return out.index_add(0, pairs.i, to_i).index_add(0, pairs.j, to_j)
+
+
+def pair_sum_matrices(i: Tensor, j: Tensor, n: int, dtype) -> tuple[Tensor, Tensor]:
+    """Sparse CSR matrices A_i, A_j (n, P) of ones with A_i[i_p, p] = 1 and A_j[j_p, p] = 1, so that
+    sum over pairs to their i ends is A_i @ values. Built once per neighbour-list build."""
+    def csr(rows: Tensor) -> Tensor:
+        order = torch.argsort(rows, stable=True)
+        crow = torch.zeros(n + 1, dtype=torch.long, device=rows.device)
+        crow[1:] = torch.cumsum(torch.bincount(rows, minlength=n), 0)
+        ones = torch.ones(rows.numel(), dtype=dtype, device=rows.device)
+        with warnings.catch_warnings():  # "sparse CSR support is in beta": products with dense are stable
+            warnings.simplefilter("ignore", UserWarning)
+            return torch.sparse_csr_tensor(crow, order, ones, (n, rows.numel()), check_invariants=False)
+    return csr(i), csr(j)
 
 
 class PairRate(NamedTuple):

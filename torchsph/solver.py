@@ -17,7 +17,7 @@ from .diagnostics import SimulationError, check_health, fluid_totals
 from .integrators import RATES, AdaptiveTimeStep, KickDriftKick
 from .kernels import get_kernel
 from .neighbours import Box, NeighbourList, pairs_from_indices
-from .operators import PairCache, PairRate, scatter_all, select_contact
+from .operators import PairCache, PairRate, pair_sum_matrices, scatter_all, select_contact
 from .scenes.base import Scene
 from .schemes import Physics, build_terms, check_inputs, effects_of
 from .state import Kind, State
@@ -69,7 +69,7 @@ class Solver:
         self.calls: dict[str, int] = defaultdict(int)
         self.pair_quantities: set[str] = set()
         self.last_pair_count = 0
-        self._contact_build = -1
+        self._contact_build = self._reducer_build = -1
         self._wrap = self.box.wrap if any(scene.periodic) else None
         self._compiled = torch.compile(self._advance, dynamic=True) if compile else None
         self.state = self.evaluate(self.state)
@@ -120,6 +120,15 @@ class Solver:
         self.last_pair_count = i.numel()
         return i, j, self._contact_pairs(state, i, j)
 
+    def _reducers(self, i, j):
+        """Sparse pair-sum matrices for the eager CPU path (compiled graphs keep index_add)."""
+        if self._compiled is not None or self.device.type != "cpu" or i.numel() == 0:
+            return None
+        if self._reducer_build != self.neighbours.n_builds:
+            self._reducer_mats = pair_sum_matrices(i, j, self.scene.n, self.dtype)
+            self._reducer_build = self.neighbours.n_builds
+        return self._reducer_mats
+
     def _contact_pairs(self, state: State, i, j):
         """Positions of the fluid-wall pairs in the pair list and whether the wall is at i,
         selected once per neighbour-list build (the list is fixed between builds)."""
@@ -132,8 +141,8 @@ class Solver:
         """All terms on the candidate pairs (i, j); the pair geometry is gathered here, so under
         torch.compile it fuses with the terms that use it."""
         timed = self._compiled is None
-        pairs = self._timed("pair_geometry", pairs_from_indices, state["x"], i, j, self.box) \
-            if timed else pairs_from_indices(state["x"], i, j, self.box)
+        pairs = self._timed("pair_geometry", pairs_from_indices, state["x"], i, j, self.box,
+                            self._reducers(i, j)) if timed else pairs_from_indices(state["x"], i, j, self.box)
         cache = PairCache(pairs, state, self.kernel, self.h, contact)
         rates: dict[str, torch.Tensor] = {}
         pair_rates: dict[str, list] = {}

@@ -39,11 +39,13 @@ class RenormalisedDensityGradient(SetTerm):
         # grad_i W_ij (x) (x_j - x_i) = -F r_ij (x) r_ij is symmetric and the same seen from j, as is
         # (rho_j - rho_i) grad_i W_ij: one row per pair of the d(d+1)/2 moment entries and the d
         # gradient entries, scattered to both ends with the other end's volume
-        a, b = torch.triu_indices(d, d, device=rij.device)
-        q = torch.cat([-rij[:, a] * rij[:, b], (rho_j - rho_i).unsqueeze(-1) * rij], dim=1) * pc["F"].unsqueeze(-1)
+        g = pc["gradW"]
+        # upper-triangle entries row by row, (0,0), (0,1), ..., as torch.triu_indices orders them
+        upper = [-g[:, k:k + 1] * rij[:, k:] for k in range(d)]
+        q = torch.cat(upper + [(rho_j - rho_i).unsqueeze(-1) * g], dim=1)
         sums = scatter(state.n, pc.pairs, (m_j / rho_j).unsqueeze(-1) * q, (m_i / rho_i).unsqueeze(-1) * q)
         moment = sums[:, _symmetric_columns(d, rij.device)].view(-1, d, d)
-        raw = sums[:, a.numel():]
+        raw = sums[:, d * (d + 1) // 2:]
         adj, det = small_adjugate(moment)
         ok = (det.abs() > self.det_min) & state.is_kind(Kind.FLUID)
         inverse = adj / torch.where(ok, det, torch.ones_like(det))[:, None, None]
