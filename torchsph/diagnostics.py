@@ -34,6 +34,9 @@ def check_health(state: State, lo: torch.Tensor, hi: torch.Tensor, periodic: tor
             f"time step is too large for the sound speed or forces (lower the CFL numbers) or the "
             f"particles clumped (tensile instability; try scheme=delta_sph)")
     if n_out:
+        first = x[outside][0].tolist()
         raise SimulationError(
-            f"{n_out} particle(s) left the domain {where}; likely cause: particles passed through a wall "
+            f"{n_out} particle(s) left the domain {where} (one at {[round(c, 4) for c in first]}, box "
+            f"{[round(c, 4) for c in lo.tolist()]} to {[round(c, 4) for c in hi.tolist()]}); likely cause: "
+            f"particles passed through a wall "
             f"(wall too thin for the kernel support, or impact speed too high for the sound speed c0)")

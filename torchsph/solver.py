@@ -209,10 +209,20 @@ class Solver:
             next_frame = state.time + every
         dt_floor = 1e-6 * self.timestep(state)
         wall0 = time.perf_counter()
+        try:
+            state = self._loop(state, t_end, every, on_frame, progress, max_steps, damping_until, omega,
+                               next_frame, dt_floor)
+        finally:
+            self.wall_time = getattr(self, "wall_time", 0.0) + time.perf_counter() - wall0
+        self.state = state
+        return state
+
+    def _loop(self, state, t_end, every, on_frame, progress, max_steps, damping_until, omega, next_frame,
+              dt_floor) -> State:
+        """The time loop; on an instability self.state is left at the last state that passed its check."""
         while state.time < t_end - 1e-12 * max(1.0, t_end) and (max_steps is None or state.step < max_steps):
             dt = self._timed("time_step", self.timestep, state)
             if dt < dt_floor:
-                self.state = state
                 raise SimulationError(f"the time step collapsed to {dt:.3g} s at step {state.step}, "
                                       f"t = {state.time:.6g} s; likely cause: a particle is accelerating "
                                       f"without bound (check the walls and the sound speed c0)")
@@ -223,18 +233,24 @@ class Solver:
             if new.time <= damping_until:
                 new = new.replace(fields={"v": new["v"] * math.exp(-omega * dt)})
             if new.step % self.check_every == 0:
-                self.check(new)
+                self._check_or_keep(state, new)
             state = new
             if on_frame is not None and every is not None and state.time >= next_frame - 1e-12:
-                self.check(state)
+                self._check_or_keep(self.state, state)
                 on_frame(state)
                 next_frame += every
             if progress is not None:
                 progress(state)
-        self.check(state)
-        self.wall_time = getattr(self, "wall_time", 0.0) + time.perf_counter() - wall0
-        self.state = state
+        self._check_or_keep(self.state, state)
         return state
+
+    def _check_or_keep(self, good: State, new: State) -> None:
+        try:
+            self.check(new)
+        except SimulationError:
+            self.state = good
+            raise
+        self.state = new
 
     # ---- reporting ----
     def totals(self) -> dict[str, torch.Tensor]:

@@ -21,11 +21,11 @@ def _hydrostatic_density(z, depth: float, rho0: float, c0: float, g: float):
 
 
 def _fluid_in_tank(name, dim, dx, fluid_size, tank_size, depth, rho0, c0, g, wall_layers, t_end,
-                   scales, dtype, device) -> Scene:
+                   scales, dtype, device, open_top: bool = True) -> Scene:
     if dx <= 0:
         raise ValueError(f"scene {name}: particle spacing dx must be positive, got {dx}")
     fluid = lattice([0.0] * dim, fluid_size, dx, dtype, device)
-    walls = tank_walls(tank_size, dx, wall_layers, open_top=True, dtype=dtype, device=device)
+    walls = tank_walls(tank_size, dx, wall_layers, open_top=open_top, dtype=dtype, device=device)
     x, kind = assemble([(fluid, Kind.FLUID), (walls, Kind.WALL)])
     is_fluid = kind == Kind.FLUID
     rho = torch.where(is_fluid, _hydrostatic_density(x[:, -1], depth, rho0, c0, g),
@@ -62,7 +62,9 @@ def dam_break(dim: int = 2, dx: float = 0.025, column: float = 1.0, rho0: float 
               dtype=torch.float64, device=None) -> Scene:
     """Martin & Moyce (1952) / Koshizuka & Oka (1996): a water column of width L and height 2L against
     the left wall of a tank 4L long and 3L high (and L wide in 3-D, the column spanning the width).
-    Time scale sqrt(L / (2 g)), so that T = t sqrt(2 g / L) as in Martin & Moyce."""
+    The tank is closed: the jet running up the far wall after the impact passes 3L (measured: 3.1 L
+    at T = 4.2, 10 m/s), so an open tank would spill it. Time scale sqrt(L / (2 g)), so that
+    T = t sqrt(2 g / L) as in Martin & Moyce."""
     L = column
     height = 2.0 * L
     c0 = c0 or 10.0 * math.sqrt(g * height)
@@ -71,7 +73,8 @@ def dam_break(dim: int = 2, dx: float = 0.025, column: float = 1.0, rho0: float 
     return _fluid_in_tank(
         f"dam_break_{dim}d", dim, dx, [L] + span + [height], [4.0 * L] + span + [3.0 * L], height,
         rho0, c0, g, wall_layers, t_end if t_end is not None else 6.0 * t_ref,
-        {"L": L, "U": math.sqrt(2.0 * g * L), "T": t_ref, "P": rho0 * g * height}, dtype, device)
+        {"L": L, "U": math.sqrt(2.0 * g * L), "T": t_ref, "P": rho0 * g * height}, dtype, device,
+        open_top=False)
 
 
 def dam_break_2d(**kw) -> Scene:
