@@ -123,3 +123,14 @@ def test_compiled_step_matches_eager():
     for name in ("x", "v", "rho", "p"):
         torch.testing.assert_close(fused[name], eager[name], rtol=1e-10, atol=1e-10)
     assert "step (compiled)" in runs[True].term_report()
+
+
+def test_instability_stops_with_a_message_and_keeps_the_last_good_state():
+    from torchsph.diagnostics import SimulationError
+    solver = Solver(make_scene("hydrostatic_tank", dx=0.1), scheme="wcsph",
+                    cfl={"cfl_acoustic": 20.0, "cfl_force": 20.0}, check_every=1)
+    with pytest.raises(SimulationError, match=r"at step \d+, t = "):
+        solver.run(t_end=5.0)
+    state = solver.state
+    assert torch.isfinite(state["x"]).all() and torch.isfinite(state["v"]).all()
+    solver.check(state)  # the kept state passes the checks that the next one failed
