@@ -26,11 +26,15 @@ def scatter(n: int, pairs: Pairs, to_i: Tensor, to_j: Tensor) -> Tensor:
     With `pairs.reducers` (sparse (n, P) matrices of ones, see `pair_sum_matrices`) the sums are two
     sparse-dense products: deterministic, and on CPU several times faster than index_add."""
     if pairs.reducers is not None:
-        a_i, a_j = pairs.reducers
         flat_i, flat_j = to_i.reshape(to_i.shape[0], -1), to_j.reshape(to_j.shape[0], -1)
-        return (a_i @ flat_i + a_j @ flat_j).reshape((n,) + to_i.shape[1:])
+        return _sparse_sums(pairs.reducers, flat_i, flat_j).reshape((n,) + to_i.shape[1:])
     out = torch.zeros((n,) + to_i.shape[1:], dtype=to_i.dtype, device=to_i.device)
     return out.index_add(0, pairs.i, to_i).index_add(0, pairs.j, to_j)
+
+
+@torch._dynamo.disable  # sparse products run eagerly between the fused parts of a compiled step
+def _sparse_sums(reducers, flat_i: Tensor, flat_j: Tensor) -> Tensor:
+    return reducers[0] @ flat_i + reducers[1] @ flat_j
 
 
 def pair_sum_matrices(i: Tensor, j: Tensor, n: int, dtype) -> tuple[Tensor, Tensor]:

@@ -118,11 +118,11 @@ class Solver:
     def _candidates(self, state: State):
         i, j = self._timed("neighbours", self.neighbours.candidates, state["x"])
         self.last_pair_count = i.numel()
-        return i, j, self._contact_pairs(state, i, j)
+        return i, j, self._contact_pairs(state, i, j), self._reducers(i, j)
 
     def _reducers(self, i, j):
         """Sparse pair-sum matrices for the eager CPU path (compiled graphs keep index_add)."""
-        if self._compiled is not None or self.device.type != "cpu" or i.numel() == 0:
+        if self.device.type != "cpu" or i.numel() == 0:
             return None
         if self._reducer_build != self.neighbours.n_builds:
             self._reducer_mats = pair_sum_matrices(i, j, self.scene.n, self.dtype)
@@ -137,12 +137,12 @@ class Solver:
             self._contact_build = self.neighbours.n_builds
         return self._contact
 
-    def _apply_terms(self, state: State, i, j, contact) -> State:
+    def _apply_terms(self, state: State, i, j, contact, reducers) -> State:
         """All terms on the candidate pairs (i, j); the pair geometry is gathered here, so under
         torch.compile it fuses with the terms that use it."""
         timed = self._compiled is None
-        pairs = self._timed("pair_geometry", pairs_from_indices, state["x"], i, j, self.box,
-                            self._reducers(i, j)) if timed else pairs_from_indices(state["x"], i, j, self.box)
+        pairs = self._timed("pair_geometry", pairs_from_indices, state["x"], i, j, self.box, reducers) \
+            if timed else pairs_from_indices(state["x"], i, j, self.box, reducers)
         cache = PairCache(pairs, state, self.kernel, self.h, contact)
         rates: dict[str, torch.Tensor] = {}
         pair_rates: dict[str, list] = {}
