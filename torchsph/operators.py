@@ -2,7 +2,8 @@
 
 Pairs are a half list (i < j), so each pair quantity is computed once and scattered to both
 ends: `scatter(n, pairs, to_i, to_j)` is the discrete sum over neighbours of the review's
-eqs. (2)-(3), f_i = sum_j f_ij, done with `index_add` (no Python loop over pairs).
+eqs. (2)-(3), f_i = sum_j f_ij, done with sparse products on CPU and `index_add` elsewhere (no
+Python loop over pairs).
 
 `PairCache` evaluates pair quantities (W, dW/dr, grad W, gathered fields ...) on first request and
 shares them between the terms of a step, so a quantity no term asks for is never computed.
@@ -75,7 +76,7 @@ def sum_to_i(n: int, pairs: Pairs, to_i: Tensor) -> Tensor:
 
 def scatter_all(n: int, pairs: Pairs, parts: list[tuple[Tensor, Tensor]]) -> list[Tensor]:
     """Several scatters in one pass: parts of shapes (P, ...) are flattened side by side, summed
-    over pairs with one index_add per end, and split back to (n, ...) each."""
+    over pairs in one `scatter`, and split back to (n, ...) each."""
     flat_i = torch.cat([a.reshape(a.shape[0], -1) for a, _ in parts], dim=1)
     flat_j = torch.cat([b.reshape(b.shape[0], -1) for _, b in parts], dim=1)
     out = scatter(n, pairs, flat_i, flat_j)

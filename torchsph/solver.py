@@ -69,7 +69,7 @@ class Solver:
         self.calls: dict[str, int] = defaultdict(int)
         self.pair_quantities: set[str] = set()
         self.last_pair_count = 0
-        self._contact_build = self._reducer_build = -1
+        self._built_for = -1
         self._wrap = self.box.wrap if any(scene.periodic) else None
         self._compiled = torch.compile(self._advance, dynamic=True) if compile else None
         self.state = self.evaluate(self.state)
@@ -118,24 +118,13 @@ class Solver:
     def _candidates(self, state: State):
         i, j = self._timed("neighbours", self.neighbours.candidates, state["x"])
         self.last_pair_count = i.numel()
-        return i, j, self._contact_pairs(state, i, j), self._reducers(i, j)
-
-    def _reducers(self, i, j):
-        """Sparse pair-sum matrices for the eager CPU path (compiled graphs keep index_add)."""
-        if self.device.type != "cpu" or i.numel() == 0:
-            return None
-        if self._reducer_build != self.neighbours.n_builds:
-            self._reducer_mats = pair_sum_matrices(i, j, self.scene.n, self.dtype)
-            self._reducer_build = self.neighbours.n_builds
-        return self._reducer_mats
-
-    def _contact_pairs(self, state: State, i, j):
-        """Positions of the fluid-wall pairs in the pair list and whether the wall is at i,
-        selected once per neighbour-list build (the list is fixed between builds)."""
-        if self._contact_build != self.neighbours.n_builds:
-            self._contact = select_contact(state.is_kind(Kind.WALL), i, j)
-            self._contact_build = self.neighbours.n_builds
-        return self._contact
+        if self._built_for != self.neighbours.n_builds:  # the pair list is fixed between builds
+            self._built_for = self.neighbours.n_builds
+            # fluid-wall pair positions (PairCache.contact) and, on CPU, sparse pair-sum matrices
+            self._per_build = (select_contact(state.is_kind(Kind.WALL), i, j),
+                               pair_sum_matrices(i, j, self.scene.n, self.dtype)
+                               if self.device.type == "cpu" and i.numel() else None)
+        return (i, j) + self._per_build
 
     def _apply_terms(self, state: State, i, j, contact, reducers) -> State:
         """All terms on the candidate pairs (i, j); the pair geometry is gathered here, so under
