@@ -22,7 +22,7 @@ from .terms import (ArtificialViscosity, Continuity, DensityDiffusion, EquationO
                     WallGhostVelocity, WallPressure)
 from .terms import Muscl, NumberVolume, ParticleShifting, PrimitiveGradients, RiemannFlux, RiemannWall, ThermalEnergy
 from .terms import surface_tension_terms
-from .terms import ArtificialStress, SummationDensity, TransportVelocity
+from .terms import ArtificialStress, SplashTensionRelease, SummationDensity, TransportVelocity
 
 SLIP = ("free_slip", "no_slip")
 
@@ -45,6 +45,7 @@ class Physics:
     slip: str = "free_slip"
     wall_acceleration: Sequence[float] | None = None
     dx: float = 0.0  # particle spacing (set by the solver from the scene)
+    support: float = 0.0  # kernel support radius (set by the solver from the kernel and h)
     u_ref: float = 0.0  # reference speed U of the scene (set by the solver): the shifting law's Mach number
     shift_cfl: float = 0.25  # delta+-SPH shifting coefficient C = shift_cfl U / c0 (Sun et al. 2017)
     operator: str = "sph"  # gradient correction (corrections.OPERATORS) of the pressure and density gradients
@@ -120,6 +121,7 @@ EFFECTS: dict[str, Callable[[Physics, _Walls], list[Term]]] = {
     "delta_density_diffusion": lambda ph, walls: [
         RenormalisedDensityGradient(corrected=ph.operator != "sph"), DensityDiffusion(ph.delta, ph.c0, ph.h)],
     "energy": lambda ph, walls: [ThermalEnergy()],
+    "splash_tension_release": lambda ph, walls: [SplashTensionRelease(ph.rho0, ph.c0, ph.h, ph.support)],
     "surface_tension": lambda ph, walls: surface_tension_terms(ph.sigma, ph.h, walls.present),
     "shifting": lambda ph, walls: [ParticleShifting(ph.h, ph.dx, ph.shift_cfl * ph.u_ref / ph.c0,
                                                     walls=walls.present)],

@@ -52,13 +52,13 @@ class Solver:
         self.kernel = get_kernel(kernel, scene.dim)
         self.h = (h_over_dx or H_OVER_DX[kernel]) * scene.dx
         params = dict(scene.physics, **(physics or {}))
-        from_scene = {"h", "dx", "u_ref"}  # set here: h from h_over_dx, dx and U from the scene
+        from_scene = {"h", "dx", "u_ref", "support"}  # set here: h from h_over_dx, dx and U from the scene
         unknown = sorted(set(params) - set(Physics.__dataclass_fields__) | (from_scene & set(params)))
         if unknown:
             allowed = sorted(set(Physics.__dataclass_fields__) - from_scene)
             raise ValueError(f"unknown physics parameter(s) {unknown}; allowed: {allowed} (h comes from h_over_dx)")
         u_ref = scene.scales.get("U", 0.1 * params.get("c0", 0.0))
-        self.physics = Physics(h=self.h, dx=scene.dx, u_ref=u_ref, **params)
+        self.physics = Physics(h=self.h, dx=scene.dx, u_ref=u_ref, support=self.kernel.support(self.h), **params)
         self.effects = effects_of(scene.effects, scheme, effects)
         refused = [e for e in self.effects if e in scene.unsuited]
         if refused:

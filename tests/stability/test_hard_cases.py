@@ -86,15 +86,16 @@ def test_taylor_green_re1000_without_shifting_clumps():
 # ---- the dam break to t sqrt(g/H) = 8: wall impact and plunging wave ----
 # the energy lost by t sqrt(g/H) = 7-8, as the accuracy study's part 3 measures it (the same runs: 1 - the mean
 # of E/E0 over the frames of that last unit; docs/accuracy/results.md)
-ENERGY_LOST = {"wcsph": 0.37, "delta_sph": 0.27, "delta_plus_sph": 0.25, "riemann": 0.26, "riemann_first_order": 0.30}
+ENERGY_LOST = {"wcsph": 0.358, "delta_sph": 0.308, "delta_plus_sph": 0.312, "riemann": 0.255, "riemann_first_order": 0.30}
 
 
 @pytest.mark.parametrize("scheme", list(ENERGY_LOST))
 def test_dam_break_through_the_impact_and_the_plunging_wave(scheme):
     """The mechanical energy never rises more than 0.14 % above its start (1.5x the largest rise
-    measured, H/dx = 12, float32: 0.095 % (wcsph), 0.09 % (delta_sph), 0.08 % (delta_plus_sph) and
-    0.09 % (riemann), all in the first 0.05 s); over the last unit of t sqrt(g/H) it has lost the
-    README's figure to within 2 points (measured 36.9, 27, 25, 26 and 29.9 %)."""
+    measured, H/dx = 12, float32: 0.097 % (wcsph), 0.096 % (delta_sph), 0.096 % (delta_plus_sph),
+    0.091 % (riemann) and 0.078 % (riemann_first_order), all at t = 0.032 s); over the last unit of
+    t sqrt(g/H) it has lost the README's figure to within 2 points (measured 35.8, 30.8, 31.2, 25.5 and
+    30.0 %)."""
     # the study's run exactly (scripts/scheme_study.py, dam_run): a float32 scene, frames every 0.05 sqrt(H/g)
     scene = make_scene("dam_break_wall_pressure", dx=1.0 / 12, dtype=torch.float32)
     solver, frames = _run(scene, scheme, 8.0 * scene.scales["T"], 0.05 * scene.scales["T"])  # no particle leaves
@@ -115,12 +116,11 @@ def test_dam_break_through_the_impact_and_the_plunging_wave(scheme):
 def test_dam_break_without_artificial_viscosity_fails():
     """Plain WCSPH with no cure at all (alpha = 0: no artificial viscosity, no density diffusion, no
     Riemann dissipation): the impact's pressure noise is never damped. Measured (H/dx = 12, float32):
-    the mechanical energy stays within 2.1 % below its start up to t = 1.0 s (the impact), then climbs,
-    +100 % at t = 1.5 s and +315 % at the last good frame (t = 1.68 s), and at t = 1.688 s (t sqrt(g/H)
-    = 5.3) a particle of the splash moves faster than the sound speed (the health check's Mach-1 bound;
-    without it one was thrown out of the tank at t = 1.749 s, the energy at +1170 %). Asserted: the
-    failure between 1.3 and 2.2 s, the energy gain past +210 % (1/1.5 of the measured) before it, and no
-    gain above 1 % before the impact."""
+    the mechanical energy rises at most 0.10 % above its start up to t = 1.0 s (the impact), then climbs
+    to +67 % at the last good frame (t = 1.48 s), and at t = 1.488 s (t sqrt(g/H) = 4.7) a particle
+    of the splash leaves the tank through its bottom corner. (Before splashes released their tension,
+    terms.splash, it failed at 1.688 s at +315 %.) Asserted: the failure between 1.3 and 2.2 s, the
+    energy gain past +44 % (1/1.5 of the measured) before it, and no gain above 1 % before the impact."""
     scene = make_scene("dam_break_wall_pressure", dx=1.0 / 12)
     solver = Solver(scene, scheme="wcsph", dtype=torch.float32, physics={"alpha": 0.0})
     e0, energy = float(solver.initial_totals["total"]), []
@@ -135,7 +135,7 @@ def test_dam_break_without_artificial_viscosity_fails():
     failed_at = solver.state.time  # the last state that passed its check
     assert 1.3 < failed_at < 2.2, failed_at
     assert max(gain for t, gain in energy if t <= 1.0) < 0.01, energy
-    assert max(gain for _, gain in energy) > 2.1, energy
+    assert max(gain for _, gain in energy) > 0.44, energy
 
 
 # ---- a hydrostatic tank for 100 acoustic periods ----

@@ -213,9 +213,11 @@ def test_energy_rate_advances_energy_like_density():
 def test_riemann_terms_replace_the_plain_ones():
     solver = Solver(make_scene("dam_break_2d", dx=0.2), scheme="riemann")
     names = [t.name for t in solver.terms]
-    assert names == ["equation_of_state", "primitive_gradients", "gravity", "riemann_flux_muscl", "riemann_wall_muscl"]
+    assert names == ["equation_of_state", "primitive_gradients", "gravity", "splash_tension_release", "riemann_flux_muscl",
+                     "riemann_wall_muscl"]
     first = Solver(make_scene("dam_break_2d", dx=0.2), scheme="riemann_first_order")
-    assert [t.name for t in first.terms] == ["equation_of_state", "gravity", "riemann_flux", "riemann_wall"]
+    assert [t.name for t in first.terms] == ["equation_of_state", "gravity", "splash_tension_release", "riemann_flux",
+                                            "riemann_wall"]
     assert "grad_p" not in first.state and "e" not in first.state and "de" not in first.state
     gas = Solver(make_scene("sod_shock_tube", dx=0.02), scheme="riemann", kernel="quintic", h_over_dx=2.5)
     assert {"e", "de", "grad_p", "grad_v"} <= set(gas.state.fields)

@@ -35,7 +35,7 @@ def test_viscosity_with_no_slip_walls_adds_ghost_velocity():
 def test_wcsph_does_not_run_delta_terms():
     solver = Solver(make_scene("dam_break_2d", dx=0.1), scheme="wcsph")
     assert "grad_rho" not in solver.state.fields
-    assert {t.effect for t in solver.terms} == {"core", "walls", "gravity", "artificial_viscosity"}
+    assert {t.effect for t in solver.terms} == {"core", "walls", "gravity", "splash_tension_release", "artificial_viscosity"}
 
 
 class NeedsTemperature(RateTerm):

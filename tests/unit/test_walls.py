@@ -78,3 +78,56 @@ def test_every_scene_with_walls_gives_its_wall_particles_unit_normals_into_the_f
     # from each wall particle, its normal points towards the nearest fluid particle
     nearest = x[fluid][torch.cdist(x[wall], x[fluid]).argmin(dim=1)]
     assert ((normal[wall] * (nearest - x[wall])).sum(-1) > 0).all()
+
+
+def _splash_under_a_roof(release: bool, rho_splash: float = 700.0):
+    """One fluid particle alone in a closed box (no gravity), 2.5 dx under the roof's face (out of the
+    walls' reach) and flying up at 2 m/s, its density RHO_SPLASH (700: in tension, as a splash torn off
+    the bulk keeps it); returns the solver."""
+    from torchsph.scenes.base import Scene
+    from torchsph.scenes.geometry import tank_walls, wall_normals
+    from torchsph.solver import Solver
+    dx, size = 0.05, [0.5, 0.5]
+    walls = tank_walls(size, dx, 3, open_top=False, dtype=torch.float64)
+    x = torch.cat([torch.tensor([[0.2625, size[1] - 2.5 * dx]], dtype=torch.float64), walls])
+    kind = torch.tensor([int(Kind.FLUID)] + [int(Kind.WALL)] * len(walls))
+    rho = torch.full((len(x),), RHO0, dtype=torch.float64)
+    rho[0] = rho_splash
+    scene = Scene(name="splash", dx=dx, kind=kind,
+                  fields={"x": x, "v": torch.zeros_like(x).index_fill(0, torch.tensor([0]), 0.0) +
+                          torch.tensor([0.0, 2.0], dtype=torch.float64) * (kind == Kind.FLUID).unsqueeze(-1),
+                          "rho": rho, "m": torch.full_like(rho, RHO0 * dx ** 2),
+                          "wall_normal": wall_normals(x, [0.0, 0.0], size)},
+                  box_lo=[-0.2, -0.2], box_hi=[0.7, 0.7], periodic=[False, False],
+                  effects=("splash_tension_release",) if release else (),
+                  physics={"rho0": RHO0, "c0": 20.0, "g": [0.0, 0.0]}, scales={"L": 0.5})
+    return Solver(scene, scheme="wcsph", dtype=torch.float64)
+
+
+@pytest.mark.parametrize("release", [False, True])
+def test_a_splash_in_tension_is_not_pulled_into_the_roof(release):
+    """Without the release the roof extrapolates the splash's tension (p_w ~ p_i < 0) and pulls it in:
+    it crosses the face (y > 0.5) within 0.1 s. With it the density has relaxed to rho0 (within a few
+    h / c0) before the particle reaches the roof, which pushes it back before the face."""
+    solver = _splash_under_a_roof(release)
+    top = []
+    solver.run(0.1, progress=lambda s: top.append(float(s["x"][0, 1])))
+    if release:
+        assert max(top) < 0.5, max(top)
+        assert solver.state["v"][0, 1] < 0.0  # turned back by the roof
+    else:
+        assert max(top) > 0.5, max(top)
+
+
+def test_the_release_leaves_compressed_splashes_and_the_bulk_alone():
+    from torchsph.terms import SplashTensionRelease
+    state, cache, _, scene = _tank_state()
+    fluid = scene.kind == Kind.FLUID
+    rho = torch.where(fluid, torch.full_like(state["rho"], 900.0), state["rho"])  # the bulk in tension
+    state = state.replace(fields={"rho": rho})
+    term = SplashTensionRelease(RHO0, 31.3, 1.5 * 0.05, 3 * 0.05)
+    assert torch.equal(term(state, cache)["drho"], torch.zeros_like(rho))  # every fluid particle has neighbours
+    solver = _splash_under_a_roof(True, rho_splash=1100.0)  # a compressed splash keeps its density
+    assert float(solver.state["drho"][0]) == 0.0
+    solver = _splash_under_a_roof(True, rho_splash=900.0)  # out of the walls' reach: the release alone
+    torch.testing.assert_close(solver.state["drho"][0], torch.tensor(100.0 * 20.0 / (1.5 * 0.05), dtype=torch.float64))

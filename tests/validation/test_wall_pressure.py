@@ -10,10 +10,13 @@ high-frequency pressure noise of plain WCSPH.
 From the file: p / (rho g H) first exceeds 0.3 at t sqrt(g/H) = 2.573 (linear interpolation between
 its points), the impact peak is 0.687 (t* = 2.77), the plateau (mean over 4 < t* < 5.5) 0.538.
 Measured (H/dx = 12, float32; the same with --threads 1 and 2), in t* and p / (rho g H):
-first impact 2.66 (wcsph), 2.54 (delta_sph), 2.42 (riemann); impact peak 16.0, 4.92, 2.09 (ratios to
-the experiment 23, 7.2, 3.0); plateau 0.583, 0.579, 0.676 (+8 %, +8 %, +26 %); noise 2.43, 0.46, 0.29.
-At H/dx = 20 (measured once): first impact 2.62, 2.54, 2.46; peak 5.76, 1.19, 2.17; plateau 0.594,
-0.598, 0.680; noise 1.32, 0.18, 0.25.
+first impact 2.58 (wcsph), 2.54 (delta_sph), 2.42 (riemann); impact peak 3.64, 4.92, 2.09 (ratios to
+the experiment 5.3, 7.2, 3.0); plateau 0.498, 0.581, 0.676 (-7 %, +8 %, +26 %); noise 1.36, 0.46, 0.29.
+Plain wcsph's figures are the least repeatable: before splashes released their tension (terms.splash)
+they were 2.66, 16.0, 0.583 and noise 2.43, and small changes of the splash's treatment gave a noise
+of 1.9 to 6.6; delta_sph's and riemann's moved by under 1 %.
+At H/dx = 20 (measured once, before the splash release): first impact 2.62, 2.54, 2.46; peak 5.76,
+1.19, 2.17; plateau 0.594, 0.598, 0.680; noise 1.32, 0.18, 0.25.
 The tolerances below are 1.5 times those measured errors at H/dx = 12, rounded down. delta_sph and
 riemann reach P1 before the experiment (measured: by 0.03 and 0.15 in t*). That is the expected
 direction: the runs release the column at once, the experiment's gate is lifted in a finite time,
@@ -41,6 +44,8 @@ EXPERIMENT = ROOT / "torchsph" / "data" / "buchner_2002_p1.csv"  # the copy ship
 # peak between the experiment's and this multiple of it; plateau |relative error|
 TOLERANCE = {"delta_sph": {"first_impact": 0.045, "peak_ratio": 10.0, "plateau": 0.11},
              "riemann": {"first_impact": 0.22, "peak_ratio": 4.0, "plateau": 0.38}}
+# the cure's noise over plain wcsph's: 1.5 x the measured ratio (0.34 and 0.21), rounded down
+NOISE_RATIO = {"delta_sph": 0.5, "riemann": 0.31}
 
 
 def buchner_2002_p1() -> tuple[np.ndarray, np.ndarray]:
@@ -91,7 +96,7 @@ def test_the_script_reports_the_experiments_figures(figures, experiment):
 
 @pytest.mark.parametrize("scheme", ["delta_sph", "riemann"])
 def test_the_cures_remove_the_pressure_noise_of_plain_wcsph(figures, scheme):
-    assert figures[scheme]["noise"] < 0.25 * figures["wcsph"]["noise"], figures
+    assert figures[scheme]["noise"] < NOISE_RATIO[scheme] * figures["wcsph"]["noise"], figures
 
 
 @pytest.mark.parametrize("scheme", ["delta_sph", "riemann"])

@@ -39,7 +39,7 @@ def _fluid_in_tank(name, dim, dx, fluid_size, tank_size, depth, rho0, c0, g, wal
         fields={"x": x, "v": torch.zeros_like(x), "rho": rho, "m": rho * dx ** dim, "wall_normal": normal},
         kind=kind,
         box_lo=[-pad] * dim, box_hi=[s + pad for s in tank_size], periodic=[False] * dim,
-        effects=("gravity",),
+        effects=("gravity", "splash_tension_release"),  # a free surface throws splashes
         physics={"rho0": rho0, "c0": c0, "g": gravity},
         scales=scales, t_end=t_end, probes=probes or {}, unsuited=FREE_SURFACE,
     )
@@ -127,7 +127,7 @@ def jet_impact(dx: float = 0.01, speed: float = 20.0, width: float = 0.1, length
         name="jet_impact", dx=dx, fields={"x": x, "v": v, "rho": rho, "m": rho * dx ** 2, "wall_normal": normal},
         kind=kind,
         box_lo=[-length - 0.5, -half_height - 0.5], box_hi=[face + wall_layers * dx, half_height + 0.5],
-        periodic=[False, False], effects=(),
+        periodic=[False, False], effects=("splash_tension_release",),
         physics={"rho0": rho0, "c0": c0, "g": [0.0, 0.0]},
         scales={"L": width, "U": speed, "T": t_ref, "P": rho0 * speed ** 2},
         t_end=t_end if t_end is not None else 1.25 * (length + gap) / speed,

@@ -5,6 +5,7 @@ from .corrections import GradientCorrection
 from .diffusion import DensityDiffusion, RenormalisedDensityGradient
 from .energy import ThermalEnergy
 from .shifting import ParticleShifting
+from .splash import SplashTensionRelease
 from .surface_tension import ColourGradient, InterfaceCurvature, SurfaceTensionForce, surface_tension_terms
 from .transport import ArtificialStress, SummationDensity, TransportVelocity
 from .momentum import EquationOfState, Gravity, PressureForce
@@ -14,6 +15,6 @@ from .walls import WallGhostVelocity, WallPressure
 
 __all__ = ["Term", "SetTerm", "RateTerm", "Continuity", "GradientCorrection", "DensityDiffusion", "RenormalisedDensityGradient",
            "EquationOfState", "Gravity", "PressureForce", "ArtificialViscosity", "LaminarViscosity",
-           "WallGhostVelocity", "WallPressure", "ParticleShifting", "ThermalEnergy", "FirstOrder", "Muscl", "NumberVolume", "PrimitiveGradients",
+           "WallGhostVelocity", "WallPressure", "ParticleShifting", "SplashTensionRelease", "ThermalEnergy", "FirstOrder", "Muscl", "NumberVolume", "PrimitiveGradients",
            "ColourGradient", "InterfaceCurvature", "SurfaceTensionForce", "surface_tension_terms",
            "RiemannFlux", "RiemannWall", "ArtificialStress", "SummationDensity", "TransportVelocity"]
