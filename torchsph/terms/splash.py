@@ -15,15 +15,17 @@ SPLASH_NEIGHBOURS = 3
 class SplashTensionRelease(RateTerm):
     """drho_i/dt += (c0 / h) max(rho0 - rho_i, 0) for a splash particle (fewer than SPLASH_NEIGHBOURS
     fluid neighbours in its support): a droplet that has left the bulk relaxes to the ambient pressure
-    (p = 0 at rho0) within the time sound takes to cross it, h / c0 (one to four time steps).
+    (p = 0 at rho0) within the time sound takes to cross it, h / c0 (about four time steps at the acoustic CFL number 0.25).
 
     Why: the continuity equation gives a particle with no fluid neighbours no way to change its density
     but its approach to walls, so a particle torn off the bulk keeps the tension it had at that moment.
-    Measured on the wall-pressure dam break at H/dx = 50 (delta_sph): from t = 1.1 s the splash particles
-    with fewer than 3 fluid neighbours reach densities of 684-880 kg/m^3 (p down to -261 kPa, near the
-    Tait equation's limit -rho0 c0^2 / 7); the Adami wall extrapolates that pressure, so every wall such a
-    particle comes near pulls it (p_i + p_w < 0); the run-up's tip climbed the far wall glued to it,
-    went into the roof at t = 1.24 s and left the tank through it at t = 1.78 s. Only tension is
+    Measured on the wall-pressure dam break at H/dx = 50 (delta_sph, frames of 0.8-1.76 s): the splash
+    particles with fewer than 3 fluid neighbours went as low as 880 kg/m^3 at t = 1.2 s and 684 kg/m^3
+    at 1.6 s (p = -261 kPa, near the Tait equation's limit -rho0 c0^2 / 7 = -280 kPa); the Adami wall
+    extrapolates that pressure, so every wall such a particle comes near pulls it (p_i + p_w < 0); the
+    run-up's tip climbed the far wall glued to it, went into the roof at t = 1.24 s and left the tank
+    through it at t = 1.78 s. With the release the run finishes (README, "Stability at the defaults").
+    Only tension is
     released: a compressed splash keeps its density, so the walls and the fluid still push it away.
     The rate changes no mass (m is fixed) and acts on no particle with fluid around it.
     """
