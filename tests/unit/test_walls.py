@@ -82,7 +82,7 @@ def test_every_scene_with_walls_gives_its_wall_particles_unit_normals_into_the_f
 
 def _splash_under_a_roof(release: bool, rho_splash: float = 700.0):
     """One fluid particle alone in a closed box (no gravity), 2.5 dx under the roof's face (out of the
-    walls' reach) and flying up at 2 m/s, its density RHO_SPLASH (700: in tension, as a splash torn off
+    walls' reach) and flying up at 2 m/s, its density rho_splash (700: in tension, as a splash torn off
     the bulk keeps it); returns the solver."""
     from torchsph.scenes.base import Scene
     from torchsph.scenes.geometry import tank_walls, wall_normals
@@ -93,10 +93,10 @@ def _splash_under_a_roof(release: bool, rho_splash: float = 700.0):
     kind = torch.tensor([int(Kind.FLUID)] + [int(Kind.WALL)] * len(walls))
     rho = torch.full((len(x),), RHO0, dtype=torch.float64)
     rho[0] = rho_splash
+    v = torch.zeros_like(x)
+    v[0, 1] = 2.0
     scene = Scene(name="splash", dx=dx, kind=kind,
-                  fields={"x": x, "v": torch.zeros_like(x).index_fill(0, torch.tensor([0]), 0.0) +
-                          torch.tensor([0.0, 2.0], dtype=torch.float64) * (kind == Kind.FLUID).unsqueeze(-1),
-                          "rho": rho, "m": torch.full_like(rho, RHO0 * dx ** 2),
+                  fields={"x": x, "v": v, "rho": rho, "m": torch.full_like(rho, RHO0 * dx ** 2),
                           "wall_normal": wall_normals(x, [0.0, 0.0], size)},
                   box_lo=[-0.2, -0.2], box_hi=[0.7, 0.7], periodic=[False, False],
                   effects=("splash_tension_release",) if release else (),
