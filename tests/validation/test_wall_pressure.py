@@ -15,8 +15,8 @@ the experiment 5.3, 7.2, 3.0); plateau 0.498, 0.581, 0.676 (-7 %, +8 %, +26 %); 
 Plain wcsph's figures are the least repeatable: before splashes released their tension (terms.splash)
 they were 2.66, 16.0, 0.583 and noise 2.43, and small changes of the splash's treatment gave a noise
 of 1.9 to 6.6; delta_sph's and riemann's moved by under 1 %.
-At H/dx = 20 (measured once, before the splash release): first impact 2.62, 2.54, 2.46; peak 5.76,
-1.19, 2.17; plateau 0.594, 0.598, 0.680; noise 1.32, 0.18, 0.25.
+At H/dx = 20 (measured once): first impact 2.62, 2.64, 2.46; peak 5.76, 1.19, 2.14; plateau 0.626,
+0.609, 0.682; noise 1.39, 0.17, 0.25.
 The tolerances below are 1.5 times those measured errors at H/dx = 12, rounded down. delta_sph and
 riemann reach P1 before the experiment (measured: by 0.03 and 0.15 in t*). That is the expected
 direction: the runs release the column at once, the experiment's gate is lifted in a finite time,
