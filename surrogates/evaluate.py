@@ -20,7 +20,7 @@ import torch
 
 from torchsph.config import ConfigError
 
-from .app import EXIT_CONFIG, EXIT_OK, compose, need, split_argv
+from .app import EXIT_CONFIG, EXIT_OK, compose, hydra_app, need, split_argv
 from .data import FLUID, load_metadata, read_split
 from .rollout import metrics, rollout, summarise
 from .train import load_simulator
@@ -144,7 +144,10 @@ def evaluate(cfg: dict) -> dict:
 
 def main(argv: list[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
-    overrides, _ = split_argv(argv)
+    overrides, runs = split_argv(argv)
+    if not runs:  # --help, --cfg ...: Hydra answers (the task never runs)
+        hydra_app("eval", lambda cfg: None, argv, "torchsph-eval")
+        return EXIT_OK
     try:
         cfg = compose("eval", overrides)
         result = evaluate(cfg)

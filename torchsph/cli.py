@@ -15,7 +15,9 @@ import json
 import sys
 from pathlib import Path
 
-CONF_DIR = Path(__file__).resolve().parent.parent / "conf"
+# an installed copy carries conf/ inside the package (pyproject.toml); a source checkout has it beside
+CONF_DIR = next(d for d in (Path(__file__).resolve().parent / "conf", Path(__file__).resolve().parent.parent / "conf")
+                if d.is_dir())
 GROUPS = ("scene", "scheme", "kernel", "integrator", "output")
 # Hydra flags that take a value (the value is not an override)
 FLAGS_WITH_VALUE = {"--config-name", "-cn", "--config-path", "-cp", "--config-dir", "-cd",
