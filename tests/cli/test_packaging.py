@@ -4,6 +4,7 @@ The wheel is built from this checkout and unpacked into a folder of its own; the
 unrelated working directory with only that folder on the path, so nothing is read from the checkout.
 """
 import os
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -18,8 +19,14 @@ COMMANDS = {"torchsph": "torchsph.cli", "torchsph-dataset": "surrogates.dataset"
 @pytest.fixture(scope="module")
 def installed(tmp_path_factory) -> Path:
     work = tmp_path_factory.mktemp("wheel")
+    source = work / "source"  # a copy, so the build leaves nothing (build/, *.egg-info) in the checkout
+    source.mkdir()
+    for name in ("pyproject.toml", "README.md"):
+        shutil.copy(ROOT / name, source / name)
+    for name in ("conf", "torchsph", "surrogates"):
+        shutil.copytree(ROOT / name, source / name, ignore=shutil.ignore_patterns("__pycache__"))
     pip = [sys.executable, "-m", "pip", "--disable-pip-version-check", "--quiet"]
-    subprocess.run(pip + ["wheel", "--no-deps", "--no-build-isolation", "-w", str(work / "dist"), str(ROOT)],
+    subprocess.run(pip + ["wheel", "--no-deps", "--no-build-isolation", "-w", str(work / "dist"), str(source)],
                    check=True, capture_output=True, cwd=work)
     wheel = next((work / "dist").glob("torchsph-*.whl"))
     target = work / "site"
