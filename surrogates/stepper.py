@@ -8,6 +8,9 @@ summary.json, timings.txt). In the surrogate's frames, position is the model's; 
 displacement over the frame interval; acceleration is the model's (m/s^2); density is the SPH
 summation density at the predicted positions; pressure and the other fields are what the solver's
 terms give at that state. summary.json adds the time per step of the model and of the solver.
+
+This module is the stepper itself (`check_config`, `run`), registered under the entry-point group
+`torchsph.steppers` in pyproject.toml: torchsph finds it there and never imports surrogates.
 """
 from __future__ import annotations
 
@@ -30,9 +33,9 @@ from torchsph.run import (
     FRAMES_BY_DEFAULT,
     FixedTimeStep,
     RunFiles,
-    _summary,
-    _summary_text,
     build,
+    summarise,
+    summary_text,
     wrap_up_files,
     write_failure,
     write_summary,
@@ -78,7 +81,15 @@ def _summation_density(solver, x: torch.Tensor, state) -> torch.Tensor:
     return torch.where(state.is_kind(Kind.FLUID), rho, state["rho"])
 
 
-def run_surrogate(cfg: dict, out_dir, interactive: bool | None = None) -> int:
+def check_config(cfg: dict) -> None:
+    """The settings stepper=surrogate needs beyond a solver run's (torchsph.steppers)."""
+    checkpoint = (cfg.get("surrogate") or {}).get("checkpoint")
+    if checkpoint is None or not Path(str(checkpoint)).is_file():
+        raise ConfigError(f"surrogate.checkpoint={checkpoint}: stepper=surrogate needs a model checkpoint "
+                          f"file (torchsph-train writes OUT_DIR/model.pt)")
+
+
+def run(cfg: dict, out_dir, interactive: bool | None = None) -> int:
     """A run with the model of cfg['surrogate']['checkpoint'] stepping; returns the exit code."""
     out_dir = Path(out_dir)
     try:
@@ -182,7 +193,7 @@ def run_surrogate(cfg: dict, out_dir, interactive: bool | None = None) -> int:
               "surrogate_ms_per_solver_step": model_ms / meta["write_every"],
               "bookkeeping_ms_per_surrogate_step": 1e3 * other_wall / max(model_steps, 1),
               "speedup_per_simulated_time": solver_ms * meta["write_every"] / max(model_ms, 1e-9)}
-    summary = _summary(solver, files, wall, solver.state.step, code, failure, out_dir)
+    summary = summarise(solver, files, wall, solver.state.step, code, failure, out_dir)
     summary.update(timing)
     if not write_summary(out_dir, summary, solver.report() + "\n\n" + "\n".join(f"{k}: {v}" for k, v in timing.items())):
         unwritten.append("summary.json")
@@ -190,7 +201,7 @@ def run_surrogate(cfg: dict, out_dir, interactive: bool | None = None) -> int:
         print(f"{'unstable' if code == EXIT_UNSTABLE else 'stopped'}: {failure}"
               + (f"; not written: {', '.join(unwritten)}" if unwritten else ""), file=sys.stderr)
     if not quiet:
-        print(_summary_text(summary))
+        print(summary_text(summary))
         print(f"  time per step surrogate {model_ms:.3g} ms per frame ({model_ms / meta['write_every']:.3g} ms per "
               f"solver step of {meta['dt']:.3g} s) vs solver {solver_ms:.3g} ms per step: "
               f"{timing['speedup_per_simulated_time']:.3g}x the simulated time per second")

@@ -102,7 +102,6 @@ def check_device(device: str) -> None:
         raise ConfigError(f"device={device}: unsupported device type; allowed: cpu, cuda, cuda:N")
 
 
-STEPPERS = ("sph", "surrogate")
 KNOWN = {"": {"t_end", "device", "dtype", "seed", "restart", "compile", "scene", "scheme", "kernel", "integrator",
               "output", "stepper", "surrogate", "operator", "effects"},
          "kernel": {"name", "h_over_dx"},
@@ -190,13 +189,8 @@ def check(cfg: dict) -> None:
     effects = cfg.get("effects") or []
     if not isinstance(effects, (list, tuple)) or any(e not in EFFECTS for e in effects):
         raise ConfigError(f"effects={effects!r}: must be a list of effect names; allowed: {', '.join(sorted(EFFECTS))}")
-    if cfg.get("stepper", "sph") not in STEPPERS:
-        raise ConfigError(f"stepper={cfg.get('stepper')!r}: allowed: {', '.join(STEPPERS)}")
-    if cfg.get("stepper") == "surrogate":
-        checkpoint = (cfg.get("surrogate") or {}).get("checkpoint")
-        if checkpoint is None or not Path(str(checkpoint)).is_file():
-            raise ConfigError(f"surrogate.checkpoint={checkpoint}: stepper=surrogate needs a model checkpoint "
-                              f"file (torchsph-train writes OUT_DIR/model.pt)")
+    from .steppers import get as get_stepper  # steppers imports this module
+    get_stepper(str(cfg.get("stepper", "sph"))).check_config(cfg)  # unknown: names the installed ones
     if cfg.get("operator", "sph") not in OPERATORS:
         raise ConfigError(f"operator={cfg.get('operator')}: no such operator; available: {', '.join(OPERATORS)}")
     if cfg.get("dtype") not in DTYPES:

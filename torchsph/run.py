@@ -2,7 +2,10 @@
 frames (HDF5, ParaView), probes, diagnostics and checkpoints as it goes, plot and summarise at the end.
 
 Hydra-free: `run(cfg, out_dir)` takes the resolved config as a nested dict (see conf/) and returns
-an exit code (EXIT_OK, EXIT_CONFIG, EXIT_UNSTABLE); torchsph.cli wraps it in the Hydra app.
+an exit code (EXIT_OK, EXIT_CONFIG, EXIT_UNSTABLE); torchsph.cli wraps it in the Hydra app. It hands the
+run to the config's stepper (torchsph.steppers; `run_sph` is the built-in one). What another stepper
+builds on: build, FixedTimeStep, RunFiles, wrap_up_files, write_failure, summarise, summary_text,
+write_summary and the EXIT_* codes.
 """
 from __future__ import annotations
 
@@ -198,19 +201,23 @@ class RunFiles:
 
 
 def run(cfg: dict, out_dir, interactive: bool | None = None) -> int:
-    """Run one config into out_dir; returns the exit code. Bad config -> message on stderr, EXIT_CONFIG."""
-    out_dir = Path(out_dir)
-    from .io.checkpoint import CheckpointError, load
-    if cfg.get("stepper", "sph") == "surrogate":  # a learned model in place of the step (surrogates/)
-        try:
-            check(cfg)
-        except ConfigError as err:
-            print(f"error: {err}", file=sys.stderr)
-            return EXIT_CONFIG
-        from surrogates.stepper import run_surrogate
-        return run_surrogate(cfg, out_dir, interactive=interactive)
+    """Run one config into out_dir with its stepper (torchsph.steppers); returns the exit code. A bad
+    config -> one line on stderr, EXIT_CONFIG."""
+    from .steppers import get
     try:
-        check(cfg)
+        check(cfg)  # the stepper's own settings included
+        stepper = get(cfg.get("stepper", "sph"))
+    except ConfigError as err:
+        print(f"error: {err}", file=sys.stderr)
+        return EXIT_CONFIG
+    return stepper.run(cfg, Path(out_dir), interactive=interactive)
+
+
+def run_sph(cfg: dict, out_dir: Path, interactive: bool | None = None) -> int:
+    """The SPH step's run: scene, solver and files from a checked config, frames to t_end, the wrap-up."""
+    from .io.checkpoint import CheckpointError, load
+    out_dir = Path(out_dir)
+    try:
         if (out_dir / "trajectory.h5").exists():
             raise ConfigError(f"output.dir={out_dir} already holds a run (trajectory.h5); choose another "
                               f"output.dir, or restart=<that folder> to continue it into a new one")
@@ -250,6 +257,19 @@ def run(cfg: dict, out_dir, interactive: bool | None = None) -> int:
             code, failure = EXIT_WRITE, write_failure(err, out_dir)
         received["wrapping_up"] = True  # from here on a signal is noted, not raised: the files get written
         return _wrap_up(solver, files, progress, out_dir, wall0, step0, code, failure, quiet)
+
+
+class SPHStepper:
+    """The built-in stepper (torchsph.steppers): config.check covers every setting of an SPH run."""
+
+    @staticmethod
+    def check_config(cfg: dict) -> None:
+        pass
+
+    run = staticmethod(run_sph)
+
+
+SPH_STEPPER = SPHStepper()
 
 
 @contextlib.contextmanager
@@ -324,7 +344,7 @@ def _wrap_up(solver, files, progress, out_dir, wall0, step0, code, failure, quie
     unwritten = wrap_up_files(solver, files, code == EXIT_WRITE)
     if unwritten and code == EXIT_OK:
         code, failure = EXIT_WRITE, f"the run ended, but not every file could be written into {out_dir}"
-    summary = _summary(solver, files, wall, solver.state.step - step0, code, failure, out_dir)
+    summary = summarise(solver, files, wall, solver.state.step - step0, code, failure, out_dir)
     if not write_summary(out_dir, summary, solver.report()):
         unwritten.append("summary.json")
     if failure is not None:
@@ -338,11 +358,12 @@ def _wrap_up(solver, files, progress, out_dir, wall0, step0, code, failure, quie
                   f"(t = {solver.state.time:.6g} s) is the last frame of trajectory.h5 and {kept}{lost}",
                   file=sys.stderr)
     if not quiet:
-        print(_summary_text(summary))
+        print(summary_text(summary))
     return code
 
 
-def _summary(solver: Solver, files: RunFiles, wall: float, steps: int, code: int, failure, out_dir: Path) -> dict:
+def summarise(solver: Solver, files: RunFiles, wall: float, steps: int, code: int, failure, out_dir: Path) -> dict:
+    """What summary.json holds for a run that took `steps` steps in `wall` seconds and ended with `code`."""
     e0, e1 = solver.initial_totals, solver.totals()
     mass0, energy0 = float(e0["mass"]), float(e0["total"])
     # a flow that starts at rest with no potential energy (Couette, the cavity, the droplet) has none to drift from
@@ -363,7 +384,8 @@ def _summary(solver: Solver, files: RunFiles, wall: float, steps: int, code: int
     }
 
 
-def _summary_text(s: dict) -> str:
+def summary_text(s: dict) -> str:
+    """The summary printed at the end of a run, from summarise()'s dict."""
     return "\n".join([
         f"{s['scene']} {s['status']}: t = {s['time']:.4g} s after {s['steps']} steps",
         f"  particles     {s['particles']:,} ({s['fluid_particles']:,} fluid)",
