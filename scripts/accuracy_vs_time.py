@@ -50,6 +50,7 @@ import torch
 
 from torchsph.corrections import LEVELS, OPERATORS, make_operator
 from torchsph.diagnostics import SimulationError
+from torchsph.hooks import SettlingDamping
 from torchsph.kernels import KERNELS, get_kernel
 from torchsph.neighbours import Box, Pairs, find_pairs
 from torchsph.operators import (
@@ -246,7 +247,7 @@ def run_one(test: str, op: str, n: int, cfg: dict) -> dict:
                         physics={"operator": op})
         t_ref = math.sqrt(depth / g)
         t_end, every = cfg["tank_end"] * t_ref, 0.25 * t_ref
-        kwargs = {"damping_until": cfg["tank_damp"] * t_ref}
+        kwargs = {"hooks": [SettlingDamping.of(solver, cfg["tank_damp"] * t_ref)]}
 
         def record(state):
             if state.time >= t_end - t_ref - 1e-9:

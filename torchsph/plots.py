@@ -20,7 +20,6 @@ __all__ = [
     "new_figure",
     "save_figure",
     "snapshot_png",
-    "surge_front",
 ]
 
 DPI = 120
@@ -176,10 +175,3 @@ def snapshot_png(x, values, kind, path, label: str = "p (Pa)", title: str = "") 
     if title:
         ax.set_title(title)
     save_figure(fig, path)
-
-
-def surge_front(x, kind) -> float:
-    """Front position along axis 0: the largest x of fluid particles (kind == 0); NaN if there is no fluid."""
-    x, kind = _np(x), _np(kind).reshape(-1)
-    xf = x.reshape(x.shape[0], -1)[kind == 0, 0]
-    return float(xf.max()) if xf.size else math.nan

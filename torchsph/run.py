@@ -128,7 +128,7 @@ class RunFiles:
         self.probes = ProbeRecorder(list(probes), list(probes.values()), list(out["probe_fields"]),
                                     out_dir / "probes.csv", solver.kernel, solver.h, solver.box) if probes else None
         self.rows: list[dict] = []
-        self.fronts: list[tuple[float, float]] = []
+        self.hooks = [make(solver.scene) for make in solver.scene.hooks]  # on_frame, finish: the scene's own
         self.checkpoints: list[Path] = []
         self.next_checkpoint = math.inf
         self.last_written = -math.inf
@@ -160,9 +160,8 @@ class RunFiles:
             totals["fallbacks"] = int((state["operator_level"][fluid] < LEVELS[self.solver.physics.operator]).sum())
         # dt: the adaptive controller's step at this state (the step taken was shortened to hit the frame)
         self.rows.append({"time": state.time, "step": state.step, "dt": self.solver.timestep(state), **totals})
-        if self.solver.scene.name.startswith("dam_break"):
-            from .plots import surge_front
-            self.fronts.append((state.time, surge_front(state["x"], state.kind)))
+        for hook in self.hooks:
+            hook.on_frame(state)
         if state.time >= self.next_checkpoint - 1e-12:
             self.checkpoint()
             self.next_checkpoint += self.checkpoint_every
@@ -187,6 +186,8 @@ class RunFiles:
         from . import plots
         self.trajectory.close()
         plots.diagnostics_csv(self.rows, self.dir / "diagnostics.csv")
+        for hook in self.hooks:
+            hook.finish(self.dir, self.cfg["output"]["plots"])
         if not self.cfg["output"]["plots"]:
             return
         scene, state = self.solver.scene, self.solver.state
@@ -195,9 +196,6 @@ class RunFiles:
                            title=f"{scene.name}, t = {state.time:.4g} s")
         if self.probes is not None:
             self.probes.plot(self.dir / "probes.png", scene.scales)
-        if self.fronts:
-            t, z = zip(*self.fronts)
-            plots.front_png(t, z, self.dir / "front.png", L=scene.scales["L"], T=scene.scales["T"])
 
 
 def run(cfg: dict, out_dir, interactive: bool | None = None) -> int:
@@ -248,7 +246,7 @@ def run_sph(cfg: dict, out_dir: Path, interactive: bool | None = None) -> int:
     step0, wall0, code, failure = solver.state.step, time.perf_counter(), EXIT_OK, None
     with _signals_as_interrupts() as received:
         try:
-            solver.run(t_end, every=every, on_frame=files.frame, progress=progress.update)
+            solver.run(t_end, every=every, on_frame=files.frame, progress=progress.update, hooks=files.hooks)
         except SimulationError as err:
             code, failure = EXIT_UNSTABLE, str(err)
         except KeyboardInterrupt:

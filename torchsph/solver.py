@@ -6,15 +6,15 @@
 """
 from __future__ import annotations
 
-import math
 import time
 from collections import defaultdict
-from typing import Callable, Optional
+from typing import Callable, Optional, Sequence
 
 import torch
 
 from .corrections import LEVELS
 from .diagnostics import SimulationError, check_health, fluid_totals
+from .hooks import Hook
 from .integrators import RATES, SCALAR_RATES, TRANSPORT_RATE, TRANSPORT_VELOCITY, AdaptiveTimeStep, KickDriftKick
 from .kernels import get_kernel
 from .neighbours import Box, NeighbourList, pairs_from_indices
@@ -28,7 +28,6 @@ from .terms import SetTerm
 # sum_j V_j r_ji (x) grad W_ij is within 0.3 % of the identity (Wendland at 2.6 dx: 2.6 % off)
 H_OVER_DX = {"wendland": 1.5, "cubic": 1.5, "quintic": 1.0, "gaussian": 1.0}
 BASE_FIELDS = ("x", "v", "rho", "m")
-DAMPING_RAMP = 1.0 / 128.0  # the settling damping rate at its end, relative to its start (Solver.run)
 
 
 class Solver:
@@ -229,20 +228,12 @@ class Solver:
 
     def run(self, t_end: float, every: float | None = None, on_frame: Callable[[State], None] | None = None,
             progress: Callable[[State], None] | None = None, max_steps: int | None = None,
-            damping_until: float = 0.0) -> State:
+            hooks: Sequence[Hook] = ()) -> State:
         """Advance self.state to t_end; call on_frame at t = 0, every `every` seconds, and at the end.
 
-        damping_until: before this time T, fluid velocities are damped by exp(-omega(t) dt) each step,
-        so that an initial state that is not in discrete equilibrium relaxes to rest (a settling
-        phase, as in the hydrostatic tests of Adami et al. 2012); after it the flow is free. The rate
-        starts at omega_0 = pi c0 / (2 L), the slowest acoustic mode of the scene's reference length L,
-        and falls geometrically to omega_0 / 128 at T (omega(t) = omega_0 128^(-t / T)), so the release
-        is gradual: a settled state that still creeps under a small residual force (v = a / omega)
-        then eases into its free motion instead of being let go at once. Measured on the hydrostatic
-        tank (H/dx = 20, delta_sph, h = 2 dx, settling 10 sqrt(H/g)): the largest speed over the next 100
-        acoustic periods is 0.066 % of sqrt(gH) with the ramp, 0.29 % with a constant rate.
+        hooks: after each step, each hook's on_step(state, dt) may change the state (hooks.SettlingDamping
+        damps the velocities of a settling phase); the step itself knows nothing of them.
         """
-        omega = math.pi * self.physics.c0 / (2.0 * self.scene.scales.get("L", 1.0))
         state = self.state
         recording = on_frame is not None and every is not None
         if recording:
@@ -253,14 +244,13 @@ class Solver:
             self._dt_floor = 1e-6 * self.timestep(state)
         wall0 = time.perf_counter()
         try:
-            state = self._loop(state, t_end, every if recording else None, on_frame, progress, max_steps,
-                               damping_until, omega)
+            state = self._loop(state, t_end, every if recording else None, on_frame, progress, max_steps, hooks)
         finally:
             self.wall_time = getattr(self, "wall_time", 0.0) + time.perf_counter() - wall0
         self.state = state
         return state
 
-    def _loop(self, state, t_end, every, on_frame, progress, max_steps, damping_until, omega) -> State:
+    def _loop(self, state, t_end, every, on_frame, progress, max_steps, hooks) -> State:
         """The time loop; on an instability self.state is left at the last state that passed its check."""
         while state.time < t_end - 1e-12 * max(1.0, t_end) and (max_steps is None or state.step < max_steps):
             dt = self._timed("time_step", self.timestep, state)
@@ -275,9 +265,8 @@ class Solver:
             if "operator_level" in new:  # particles whose corrected operator fell back, summed over steps
                 fell = ((new["operator_level"] < self._level) & new.is_kind(Kind.FLUID)).sum()
                 self.fallback_particle_steps = self.fallback_particle_steps + fell
-            if new.time <= damping_until:
-                rate = omega * DAMPING_RAMP ** (new.time / damping_until)
-                new = new.replace(fields={"v": new["v"] * math.exp(-rate * dt)})
+            for hook in hooks:
+                new = hook.on_step(new, dt)
             if new.step % self.check_every == 0:
                 self._check_or_keep(self.state, new)  # self.state: the last state that passed a check
             state = new

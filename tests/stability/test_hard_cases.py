@@ -6,6 +6,7 @@ import pytest
 import torch
 
 from torchsph.diagnostics import SimulationError
+from torchsph.hooks import SettlingDamping
 from torchsph.operators import PairCache, interpolate
 from torchsph.run import FixedTimeStep
 from torchsph.scenes import make_scene
@@ -144,11 +145,11 @@ DEPTH, G = 1.0, 9.81
 
 def _settled_tank(scheme, h_over_dx=None, settle=3.0, **physics):
     """Water at rest in the hydrostatic tank (H/dx = 20, float64) after a damped settling of
-    `settle` sqrt(H/g) (Solver.run: the damping rate ramps down, so the release is gradual)."""
+    `settle` sqrt(H/g) (hooks.SettlingDamping: the damping rate ramps down, so the release is gradual)."""
     solver = Solver(make_scene("hydrostatic_tank", dx=DEPTH / 20, depth=DEPTH), scheme=scheme, dtype=torch.float64,
                     h_over_dx=h_over_dx, physics=physics)
     t_settle = settle * math.sqrt(DEPTH / G)
-    solver.run(t_settle, damping_until=t_settle)
+    solver.run(t_settle, hooks=[SettlingDamping.of(solver, t_settle)])
     return solver
 
 

@@ -90,12 +90,3 @@ def test_snapshot_png_numpy_input(tmp_path):
     x = np.random.default_rng(0).random((50, 2))
     plots.snapshot_png(x, x[:, 0], np.zeros(50, dtype=int), tmp_path / "np.png", label="rho")
     assert_png(tmp_path / "np.png")
-
-
-def test_surge_front_ignores_walls():
-    x = torch.tensor([[0.1, 0.0], [0.4, 0.2], [0.3, 0.1], [2.0, 0.0], [-1.0, 0.0]], dtype=torch.float64)
-    kind = torch.tensor([Kind.FLUID, Kind.FLUID, Kind.FLUID, Kind.WALL, Kind.WALL])
-    assert plots.surge_front(x, kind) == 0.4
-    assert plots.surge_front(x.numpy(), kind.numpy()) == 0.4
-    assert isinstance(plots.surge_front(x, kind), float)
-    assert math.isnan(plots.surge_front(x[3:], kind[3:]))  # no fluid at all

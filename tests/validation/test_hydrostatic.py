@@ -4,6 +4,7 @@ import math
 import pytest
 import torch
 
+from torchsph.hooks import SettlingDamping
 from torchsph.scenes import make_scene
 from torchsph.solver import Solver
 from torchsph.state import Kind
@@ -33,7 +34,7 @@ def test_tank_settles_to_hydrostatic_pressure(scheme):
     solver = Solver(scene, scheme=scheme)
     assert solver.state["p"][solver.state.is_kind(Kind.FLUID)].abs().max() < 1e-9 * rho0 * g * depth
     t_ref = math.sqrt(depth / g)
-    solver.run(t_end=8.0 * t_ref, damping_until=3.0 * t_ref)
+    solver.run(t_end=8.0 * t_ref, hooks=[SettlingDamping.of(solver, 3.0 * t_ref)])
     state = solver.state
     fluid = state.is_kind(Kind.FLUID)
     assert abs(bottom_pressure(state, depth) / (rho0 * g * depth) - 1.0) < 0.018

@@ -22,6 +22,7 @@ class Scene:
     scales:  reference scales for non-dimensional output (length L, velocity U, time T, pressure P).
     probes:  named points (like an experiment's sensors) where a run records fields every frame.
     unsuited: effects the scene refuses, each with the reason (the solver stops with it).
+    hooks:   what the scene adds to a run's loop: factories scene -> hooks.Hook (the dam break's surge front).
     """
 
     name: str
@@ -37,6 +38,7 @@ class Scene:
     t_end: float = 1.0
     probes: dict[str, list[float]] = field(default_factory=dict)
     unsuited: dict[str, str] = field(default_factory=dict)
+    hooks: tuple = ()
 
     @property
     def dim(self) -> int:

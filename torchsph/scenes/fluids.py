@@ -12,6 +12,7 @@ import torch
 
 from ..eos import Tait
 from ..state import Kind
+from ..hooks import SurgeFront
 from .base import FREE_SURFACE, Scene, assemble
 from .geometry import lattice, tank_walls, wall_normals
 
@@ -22,7 +23,7 @@ def _hydrostatic_density(z, depth: float, rho0: float, c0: float, g: float):
 
 
 def _fluid_in_tank(name, dim, dx, fluid_size, tank_size, depth, rho0, c0, g, wall_layers, t_end,
-                   scales, dtype, device, open_top: bool = True, probes=None) -> Scene:
+                   scales, dtype, device, open_top: bool = True, probes=None, hooks=()) -> Scene:
     if dx <= 0:
         raise ValueError(f"scene {name}: particle spacing dx must be positive, got {dx}")
     fluid = lattice([0.0] * dim, fluid_size, dx, dtype, device)
@@ -41,7 +42,7 @@ def _fluid_in_tank(name, dim, dx, fluid_size, tank_size, depth, rho0, c0, g, wal
         box_lo=[-pad] * dim, box_hi=[s + pad for s in tank_size], periodic=[False] * dim,
         effects=("gravity", "splash_tension_release"),  # a free surface throws splashes
         physics={"rho0": rho0, "c0": c0, "g": gravity},
-        scales=scales, t_end=t_end, probes=probes or {}, unsuited=FREE_SURFACE,
+        scales=scales, t_end=t_end, probes=probes or {}, unsuited=FREE_SURFACE, hooks=hooks,
     )
 
 
@@ -77,7 +78,7 @@ def dam_break(dim: int = 2, dx: float = 0.025, column: float = 1.0, rho0: float 
         f"dam_break_{dim}d", dim, dx, [L] + span + [height], [4.0 * L] + span + [3.0 * L], height,
         rho0, c0, g, wall_layers, t_end if t_end is not None else 6.0 * t_ref,
         {"L": L, "U": math.sqrt(2.0 * g * L), "T": t_ref, "P": rho0 * g * height}, dtype, device,
-        open_top=False, probes={"far_wall": [4.0 * L] + [0.5 * s for s in span] + [0.2 * L]})
+        open_top=False, probes={"far_wall": [4.0 * L] + [0.5 * s for s in span] + [0.2 * L]}, hooks=(SurgeFront,))
 
 
 def dam_break_wall_pressure(dx: float = 0.02, height: float = 1.0, rho0: float = 1000.0, g: float = 9.81,
