@@ -61,7 +61,7 @@ def hydrostatic_tank(dx: float = 0.05, depth: float = 1.0, width: float = 1.0, d
         probes={"bottom": [0.5 * w for w in lateral] + [0.0], "mid_depth": [0.5 * w for w in lateral] + [0.5 * depth]})
 
 
-def dam_break(dim: int = 2, dx: float = 0.025, column: float = 1.0, rho0: float = 1000.0, g: float = 9.81,
+def dam_break(dim: int, dx: float, column: float = 1.0, rho0: float = 1000.0, g: float = 9.81,
               c0: float | None = None, wall_layers: int = 3, t_end: float | None = None,
               dtype=torch.float64, device=None) -> Scene:
     """Martin & Moyce (1952) / Koshizuka & Oka (1996): a water column of width L and height 2L against
@@ -100,7 +100,7 @@ def dam_break_wall_pressure(dx: float = 0.02, height: float = 1.0, rho0: float =
         open_top=False, probes={"P1": [length, 0.2 * H]})
 
 
-dam_break_2d = partial(dam_break, dim=2)
+dam_break_2d = partial(dam_break, dim=2, dx=0.04)  # L/25: about a minute on two cores
 dam_break_3d = partial(dam_break, dim=3, dx=0.05)
 
 
