@@ -7,16 +7,9 @@ from typing import Callable
 
 import torch
 
+from .fields import FIELDS
 from .operators import dot
 from .state import Kind, State
-
-RATES = ("dv", "drho")  # the rates every step holds (for x, v and rho)
-# scalar rate -> the field it advances like rho (kick halves, fluid particles only); "de" moves the
-# internal energy e of a gas. A rate beyond RATES is integrated when the step's terms write it.
-SCALAR_RATES = {"drho": "rho", "de": "e"}
-# the transport-velocity formulation (terms.transport): the rate dv_bg only moves particles, and the
-# terms see the velocity of that drift as the field v_transport (v at the start, before any drift)
-TRANSPORT_RATE, TRANSPORT_VELOCITY = "dv_bg", "v_transport"
 
 
 class KickDriftKick:
@@ -28,19 +21,19 @@ class KickDriftKick:
         v^{n+1} = v^{n+1/2} + dt/2 a^{n+1},   rho^{n+1} = rho^{n+1/2} + dt/2 drho^{n+1}
 
     For forces that depend on positions only this is velocity Verlet: symplectic and time reversible.
-    Only fluid particles move; wall fields are set by the wall terms. Every scalar rate of
-    SCALAR_RATES present in the state (``de`` for the internal energy e of a gas) advances its field
-    exactly as drho advances rho. The rates of the last evaluation are kept in the state (``dv``,
-    ``drho``, ...) so a restarted run continues exactly.
+    What it advances comes from the field registry (torchsph.fields): every rate in the state (dv, drho,
+    de, ...) kicks the field it is the rate `of` on the particle kinds that integrate it, exactly as drho
+    kicks rho; positions drift with v^{n+1/2} on the fluid, plus half a step of each drift rate;
+    position corrections (particle shifting) are added after the step. The rates of the last evaluation
+    are kept in the state so a restarted run continues exactly.
 
     Transport velocity (Adami, Hu & Adams 2013, JCP 241, eqs. (14)-(17), as numbered by PySPH's
-    TransportVelocityStep): where the state holds the background-pressure rate ``dv_bg``, particles drift
-    with v~^{n+1/2} = v^{n+1/2} + dt/2 dv_bg^n (eq. (15)) instead of v^{n+1/2} (eq. (16)), and the
-    evaluation sees v~ - v of that drift as ``v_transport`` = v + dt/2 dv_bg^n (for the artificial
-    stress). One difference from eqs. (14)-(17): the rates are evaluated with the predicted end-of-step
-    velocity v^{n+1/2} + dt/2 a^n, not with v^{n+1/2}; measured on the Taylor-Green vortex (L/dx = 25)
-    it changes the fitted decay rate by under 1 % (lattice start 1.66x vs 1.68x, relaxed start 1.119x vs
-    1.120x with p_b = rho0 c0^2).
+    TransportVelocityStep): the drift rate ``dv_bg`` moves particles with v~^{n+1/2} = v^{n+1/2} +
+    dt/2 dv_bg^n (eq. (15)) instead of v^{n+1/2} (eq. (16)), and the evaluation sees v~ - v of that drift
+    as ``v_transport`` = v + dt/2 dv_bg^n (for the artificial stress). One difference from eqs.
+    (14)-(17): the rates are evaluated with the predicted end-of-step velocity v^{n+1/2} + dt/2 a^n, not
+    with v^{n+1/2}; measured on the Taylor-Green vortex (L/dx = 25) it changes the fitted decay rate by
+    under 1 % (lattice start 1.66x vs 1.68x, relaxed start 1.119x vs 1.120x with p_b = rho0 c0^2).
 
     set_fields: fields a set term computes from the positions (``rho`` by summation density): the
     step ends with the evaluation's value instead of advancing them by their rate.
@@ -50,35 +43,51 @@ class KickDriftKick:
         self.set_fields = tuple(set_fields)
 
     def step(self, state: State, dt: float, evaluate: Callable[[State], State], wrap=None) -> State:
-        moving = state.is_kind(Kind.FLUID)
-        mv = moving.unsqueeze(-1).to(state["x"].dtype)
-        ms = mv.squeeze(-1)
         half = 0.5 * dt
-        scalars = {rate: field for rate, field in SCALAR_RATES.items() if rate in state}
-        v_half = state["v"] + half * state["dv"] * mv
-        halves = {field: state[field] + half * state[rate] * ms for rate, field in scalars.items()}
-        transport = {}
-        if TRANSPORT_RATE in state:
-            offset = half * state[TRANSPORT_RATE] * mv  # v~ - v
-            x_new = state["x"] + dt * (v_half + offset) * mv
-            transport = {TRANSPORT_VELOCITY: v_half + half * state["dv"] * mv + offset}
-        else:
-            x_new = state["x"] + dt * v_half * mv
-        if wrap is not None:
-            x_new = wrap(x_new)
-        predicted = state.replace(fields={"x": x_new, "v": v_half + half * state["dv"] * mv, **transport,
-                                          **{field: halves[field] + half * state[rate] * ms
-                                             for rate, field in scalars.items()}})
-        out = evaluate(predicted)
-        v_new = v_half + half * out["dv"] * mv
-        ends = {field: out[field] if field in self.set_fields else
-                torch.where(moving, halves[field] + half * out[rate], out[field])
-                for rate, field in scalars.items()}
-        if "shift" in out:  # particle shifting (terms.shifting): a position correction after the step
-            x_shifted = out["x"] + out["shift"] * mv
-            ends["x"] = wrap(x_shifted) if wrap is not None else x_shifted
+        present = [FIELDS[n] for n in state.fields if n in FIELDS]
+        rates = [f for f in present if f.role == "rate"]
+        drifts = [f for f in present if f.role == "drift"]
+        corrections = [f for f in present if f.role == "position_correction"]
+        kicked = {r.name: _where(state, r.integrated_by) for r in rates}  # (N,) bool: who integrates it
+        weights = {r.name: _broadcast(kicked[r.name], state[r.of]) for r in rates}
+        halves = {r.of: state[r.of] + half * state[r.name] * weights[r.name] for r in rates}
+        predicted = {r.of: halves[r.of] + half * state[r.name] * weights[r.name] for r in rates}
+        moving = _broadcast(state.is_kind(Kind.FLUID), state["x"])  # what drifts (moving walls: a given v)
+        velocity = halves["v"]
+        if drifts:  # v~ - v: the drift's offset from the velocity
+            offset = half * state[drifts[0].name] * moving
+            for d in drifts[1:]:
+                offset = offset + half * state[d.name] * moving
+            velocity = velocity + offset
+            predicted.update({f.name: predicted["v"] + offset for f in FIELDS.values()
+                              if f.start == "v" and f.name in state})
+        x_new = state["x"] + dt * velocity * moving
+        predicted["x"] = wrap(x_new) if wrap is not None else x_new
+        out = evaluate(state.replace(fields=predicted))
+        ends = {r.of: out[r.of] if r.of in self.set_fields else
+                torch.where(_broadcast(kicked[r.name], out[r.of], bool), halves[r.of] + half * out[r.name],
+                            out[r.of]) for r in rates}
+        if corrections:  # a displacement after the step (terms.shifting)
+            shift = out[corrections[0].name]
+            for c in corrections[1:]:
+                shift = shift + out[c.name]
+            x_corrected = out["x"] + shift * moving
+            ends["x"] = wrap(x_corrected) if wrap is not None else x_corrected
         # time, step and dt are the caller's bookkeeping (kept out of compiled graphs)
-        return out.replace(fields={"v": v_new, **ends})
+        return out.replace(fields=ends)
+
+
+def _where(state: State, kinds) -> torch.Tensor:
+    """(N,) bool: the particles of any of `kinds`."""
+    mask = state.is_kind(kinds[0])
+    for kind in kinds[1:]:
+        mask = mask | state.is_kind(kind)
+    return mask
+
+
+def _broadcast(mask: torch.Tensor, like: torch.Tensor, dtype=None) -> torch.Tensor:
+    """The (N,) mask as `dtype` (like's, by default), shaped to broadcast against like (N, ...)."""
+    return mask.to(dtype or like.dtype).reshape(mask.shape + (1,) * (like.dim() - 1))
 
 
 @dataclass

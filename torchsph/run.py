@@ -27,6 +27,7 @@ from . import __version__
 from .config import DTYPES, ConfigError, check, check_probes
 from .corrections import LEVELS
 from .diagnostics import SimulationError, fluid_totals
+from .fields import FIELDS
 from .progress import Progress
 from .scenes import make_scene
 from .solver import Solver
@@ -36,15 +37,6 @@ EXIT_OK, EXIT_CONFIG, EXIT_UNSTABLE, EXIT_WRITE, EXIT_INTERRUPTED, EXIT_TERMINAT
 STATUS = {EXIT_OK: "ok", EXIT_UNSTABLE: "unstable", EXIT_WRITE: "write_failed"}  # else "interrupted"
 WRAP_UP_RESERVE = 16 << 20  # bytes kept free for the wrap-up's CSV, plots and summary
 FRAMES_BY_DEFAULT, CHECKPOINTS_BY_DEFAULT = 50, 4
-# solver field -> (name in trajectory.h5 and the ParaView files, SI unit)
-OUTPUT_NAMES = {"x": ("position", "m"), "v": ("velocity", "m/s"), "rho": ("density", "kg/m^3"),
-                "p": ("pressure", "Pa"), "dv": ("acceleration", "m/s^2"), "drho": ("density_rate", "kg/(m^3 s)"),
-                "grad_rho": ("density_gradient", "kg/m^4"), "v_ghost": ("wall_ghost_velocity", "m/s"),
-                "operator_level": ("operator_level", "1"),
-                "e": ("internal_energy", "J/kg"), "de": ("internal_energy_rate", "W/kg"),
-                "grad_p": ("pressure_gradient", "Pa/m"), "grad_v": ("velocity_gradient", "1/s"),
-                "vol": ("particle_volume", "m^d"),
-                "colour": ("colour", "1"), "colour_gradient": ("colour_gradient", "1/m"), "curvature": ("curvature", "1/m")}
 KIND_NAMES = {int(k): k.name.lower() for k in Kind}
 
 
@@ -112,9 +104,8 @@ class RunFiles:
         if missing:
             raise ConfigError(f"output.probe_fields: {missing[0]!r} is not a field of this run; allowed: "
                               f"{', '.join(solver.fields)}")
-        self.saved = [k for k in solver.fields if k != "m"]
-        fields = {OUTPUT_NAMES.get(k, (k, ""))[0]: (tuple(state[k].shape[1:]), OUTPUT_NAMES.get(k, (k, ""))[1])
-                  for k in self.saved}
+        self.saved = [FIELDS[k] for k in solver.fields if FIELDS[k].role != "static"]  # the mass: once
+        fields = {f.output: (tuple(state[f.name].shape[1:]), f.unit) for f in self.saved}
         attrs = {"config": yaml.safe_dump(cfg, sort_keys=False), "version": __version__, "dim": state.dim,
                  "scene": solver.scene.name, "scheme": solver.scheme_name, "kernel": solver.kernel.name,
                  "dx": solver.scene.dx, "h": solver.h}
@@ -148,10 +139,9 @@ class RunFiles:
             return
         self._need(2 * self._state_bytes(state) * (2 if self.vtk is not None else 1), "a frame")
         self.last_written = state.time
-        self.trajectory.write(state.time, {OUTPUT_NAMES.get(k, (k,))[0]: state[k] for k in self.saved})
+        self.trajectory.write(state.time, {f.output: state[f.name] for f in self.saved})
         if self.vtk is not None:
-            self.vtk.write(state.time, state["x"], {OUTPUT_NAMES.get(k, (k,))[0]: state[k] for k in self.saved
-                                                   if k != "x"})
+            self.vtk.write(state.time, state["x"], {f.output: state[f.name] for f in self.saved if f.name != "x"})
         fluid = state.is_kind(Kind.FLUID)
         if self.probes is not None:
             self.probes.record(state.time, state["x"], state.fields, state["m"] / state["rho"], fluid)

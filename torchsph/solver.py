@@ -15,7 +15,8 @@ import torch
 from .corrections import LEVELS
 from .diagnostics import SimulationError, check_health, fluid_totals
 from .hooks import Hook
-from .integrators import RATES, SCALAR_RATES, TRANSPORT_RATE, TRANSPORT_VELOCITY, AdaptiveTimeStep, KickDriftKick
+from .fields import FIELDS, declared
+from .integrators import AdaptiveTimeStep, KickDriftKick
 from .kernels import get_kernel
 from .neighbours import Box, NeighbourList, pairs_from_indices
 from .operators import PairCache, PairRate, pair_sum_matrices, scatter_all, select_contact
@@ -95,7 +96,14 @@ class Solver:
         names = list(BASE_FIELDS)
         for term in self.terms:
             names += [n for n in term.reads + term.writes if n not in names]
+        names += [f.name for f in FIELDS.values() if f.role == "rate" and f.always and f.name not in names]
         return tuple(names)
+
+    @property
+    def _rate_fields(self):
+        """The rates and drift rates in the state after an evaluation, in registry order."""
+        written = {n for t in self.terms for n in t.writes}
+        return [f for f in FIELDS.values() if f.role in ("rate", "drift") and (f.always or f.name in written)]
 
     def replace_term(self, name: str, term) -> object:
         """Put `term` (a Term with the same interface, e.g. surrogates.LearnedTerm) in place of the step's
@@ -129,14 +137,16 @@ class Solver:
 
     @property
     def _provided(self) -> set[str]:
-        """Fields the scene gives, and the transport velocity the integrator gives (v at the start)."""
-        return set(self.scene.fields) | {TRANSPORT_VELOCITY}
+        """Fields the scene gives, and those the integrator starts as a copy of another (v_transport = v)."""
+        return set(self.scene.fields) | {f.name for f in FIELDS.values() if f.start is not None}
 
     def _allocate(self, scene: Scene) -> State:
         needed = self.fields
         fields = {k: v.to(device=self.device, dtype=self.dtype) for k, v in scene.fields.items() if k in needed}
-        if TRANSPORT_VELOCITY in needed and TRANSPORT_VELOCITY not in fields:
-            fields[TRANSPORT_VELOCITY] = fields["v"].clone()
+        for name in needed:
+            start = declared(name).start
+            if name not in fields and start is not None:
+                fields[name] = fields[start].clone()
         return State(fields, scene.kind.to(self.device))
 
     # ---- one evaluation of all terms ----
@@ -197,14 +207,9 @@ class Solver:
                 rates[k] = rates[k] + v if k in rates else v
         if timed:
             self.pair_quantities |= cache.computed
-        x = state["x"]
-        zeros = {"dv": torch.zeros_like(x), "drho": torch.zeros_like(state["rho"])}
-        # scalar rates beyond RATES (de) when a term writes them: the integrator advances their fields
-        extra = {k: rates[k] if k in rates else torch.zeros_like(state[SCALAR_RATES[k]])
-                 for k in SCALAR_RATES if k not in RATES and any(k in t.writes for t in self.terms)}
-        if any(TRANSPORT_RATE in t.writes for t in self.terms):
-            extra[TRANSPORT_RATE] = rates.get(TRANSPORT_RATE, zeros["dv"])
-        return state.replace(fields={**{k: rates.get(k, zeros[k]) for k in RATES}, **extra})
+        # every rate the integrator advances with: those every step holds, and those a term writes
+        return state.replace(fields={f.name: rates[f.name] if f.name in rates else torch.zeros_like(state[f.of])
+                                     for f in self._rate_fields})
 
     # ---- time stepping ----
     def advance(self, state: State, dt: float) -> State:

@@ -1,0 +1,101 @@
+"""The field registry: every particle field declared once, with its shape, unit and what it is for.
+
+The integrator advances what is registered as a rate of a field (`role="rate"`, `of=`), drifts the
+positions with what is registered as a drift rate, and applies registered position corrections; the
+trajectory, ParaView and checkpoint writers take names and units from here. A term that introduces a
+field declares it with `register` (the solver refuses a step whose fields are not declared).
+
+Shapes: "scalar" (N,), "vector" (N, d), "tensor" (N, d, d), "index" (N,) integers.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from .state import Kind
+
+ROLES = ("state", "static", "rate", "drift", "position_correction", "auxiliary")
+
+
+@dataclass(frozen=True)
+class Field:
+    """One particle field.
+
+    output:  its name in trajectory.h5 and the ParaView files.
+    role:    "state" (carried, integrated or set by terms), "static" (constant: written once, the mass),
+             "rate" (the time derivative of the field `of`, which the integrator advances with it),
+             "drift" (an acceleration that moves the positions only: the transport velocity's dv_bg),
+             "position_correction" (a displacement added after the step: particle shifting),
+             "auxiliary" (computed by set terms for later terms: gradients, ghost velocities).
+    of:      for a rate or drift, the field it advances.
+    integrated_by: the particle kinds whose `of` field the rate advances (others keep what the terms set).
+    always:  a rate every step holds, zero where no term writes it (dv, drho).
+    start:   a field the integrator provides, equal to this other field at the start (v_transport = v).
+    """
+
+    name: str
+    shape: str
+    unit: str
+    output: str
+    role: str = "state"
+    of: str | None = None
+    integrated_by: tuple[Kind, ...] = (Kind.FLUID,)
+    always: bool = False
+    start: str | None = None
+
+
+FIELDS: dict[str, Field] = {}
+
+
+def register(field: Field) -> Field:
+    """Declare a field (again with the same declaration is allowed; a different one is an error)."""
+    if field.role not in ROLES:
+        raise ValueError(f"field {field.name!r}: role must be one of {ROLES}, got {field.role!r}")
+    if field.role in ("rate", "drift") and field.of is None:
+        raise ValueError(f"field {field.name!r}: a {field.role} names the field it advances (of=)")
+    known = FIELDS.get(field.name)
+    if known is not None and known != field:
+        raise ValueError(f"field {field.name!r} is already declared as {known}; one declaration per field")
+    FIELDS[field.name] = field
+    return field
+
+
+def declared(name: str) -> Field:
+    if name not in FIELDS:
+        raise ValueError(f"field {name!r} is not declared; declare it once with torchsph.fields.register("
+                         f"Field({name!r}, shape=..., unit=..., output=...)) beside the term that writes it")
+    return FIELDS[name]
+
+
+def rates(names) -> list[Field]:
+    """The rate fields among `names`, in the order given."""
+    return [FIELDS[n] for n in names if n in FIELDS and FIELDS[n].role == "rate"]
+
+
+for _f in (
+    Field("x", "vector", "m", "position"),
+    Field("v", "vector", "m/s", "velocity"),
+    Field("rho", "scalar", "kg/m^3", "density"),
+    Field("m", "scalar", "kg", "mass", role="static"),
+    Field("p", "scalar", "Pa", "pressure"),
+    Field("e", "scalar", "J/kg", "internal_energy"),
+    # rates: Monaghan (2005) leapfrog advances each field `of` with its rate (integrators.KickDriftKick)
+    Field("dv", "vector", "m/s^2", "acceleration", role="rate", of="v", always=True),
+    Field("drho", "scalar", "kg/(m^3 s)", "density_rate", role="rate", of="rho", always=True),
+    Field("de", "scalar", "W/kg", "internal_energy_rate", role="rate", of="e"),
+    # the transport-velocity formulation (terms.transport): dv_bg moves the particles only, and the terms
+    # see the velocity of that drift as v_transport
+    Field("dv_bg", "vector", "m/s^2", "dv_bg", role="drift", of="x"),
+    Field("v_transport", "vector", "m/s", "v_transport", role="auxiliary", start="v"),
+    Field("shift", "vector", "m", "shift", role="position_correction", of="x"),
+    Field("wall_normal", "vector", "1", "wall_normal"),
+    Field("v_ghost", "vector", "m/s", "wall_ghost_velocity", role="auxiliary"),
+    Field("grad_rho", "vector", "kg/m^4", "density_gradient", role="auxiliary"),
+    Field("grad_p", "vector", "Pa/m", "pressure_gradient", role="auxiliary"),
+    Field("grad_v", "tensor", "1/s", "velocity_gradient", role="auxiliary"),
+    Field("operator_level", "index", "1", "operator_level", role="auxiliary"),
+    Field("vol", "scalar", "m^d", "particle_volume", role="auxiliary"),
+    Field("colour", "scalar", "1", "colour"),
+    Field("colour_gradient", "vector", "1/m", "colour_gradient", role="auxiliary"),
+    Field("curvature", "scalar", "1/m", "curvature", role="auxiliary"),
+):
+    register(_f)
