@@ -123,6 +123,7 @@ class RunFiles:
         self.checkpoints: list[Path] = []
         self.next_checkpoint = math.inf
         self.last_written = -math.inf
+        self.signals_held = contextlib.nullcontext  # the run's signal handling sets its own (run_sph)
 
     def _state_bytes(self, state) -> int:
         return sum(t.numel() * t.element_size() for t in state.fields.values())
@@ -135,6 +136,10 @@ class RunFiles:
                              f"free space or choose an output.dir on another disk")
 
     def frame(self, state) -> None:
+        with self.signals_held():  # a stop signal waits until the frame (and its checkpoint) is whole
+            self._frame(state)
+
+    def _frame(self, state) -> None:
         if state.time <= self.last_written:
             return
         self._need(2 * self._state_bytes(state) * (2 if self.vtk is not None else 1), "a frame")
@@ -235,6 +240,7 @@ def run_sph(cfg: dict, out_dir: Path, interactive: bool | None = None) -> int:
     progress = Progress(t_start, t_end, quiet=quiet, interactive=interactive)
     step0, wall0, code, failure = solver.state.step, time.perf_counter(), EXIT_OK, None
     with _signals_as_interrupts() as received:
+        files.signals_held = received["held"]
         try:
             solver.run(t_end, every=every, on_frame=files.frame, progress=progress.update, hooks=files.hooks)
         except SimulationError as err:
@@ -263,21 +269,35 @@ SPH_STEPPER = SPHStepper()
 @contextlib.contextmanager
 def _signals_as_interrupts():
     """SIGTERM (what Slurm and most schedulers send) stops a run as Ctrl-C does: the loop ends, the last
-    good frame, a checkpoint and the summary are written. Once the wrap-up has begun a second signal is
-    ignored rather than raised, so it cannot leave half-written files or a traceback. Yields a dict that
-    records which signal came (its exit code and reason)."""
-    received: dict = {}
+    good frame, a checkpoint and the summary are written. A signal that comes while a frame is being
+    written is held until the frame is whole (`received["held"]()`, RunFiles.frame), so the trajectory and
+    the checkpoint always end at the same state. Once the wrap-up has begun a further signal is ignored
+    rather than raised, so it cannot leave half-written files or a traceback. Yields a dict that records
+    which signal came (its exit code and reason)."""
+    received: dict = {"held": contextlib.nullcontext}
     if threading.current_thread() is not threading.main_thread():  # signals reach the main thread only
         yield received
         return
 
     def handler(signum, frame):
-        if received.get("wrapping_up"):
+        if received.get("wrapping_up") or "code" in received:
             return
         received.update(code=EXIT_TERMINATED if signum == signal.SIGTERM else EXIT_INTERRUPTED,
                         why=f"stopped by {signal.Signals(signum).name}")
-        raise KeyboardInterrupt
+        if not received.get("holding"):
+            raise KeyboardInterrupt
 
+    @contextlib.contextmanager
+    def held():
+        received["holding"] = True
+        try:
+            yield
+        finally:
+            received["holding"] = False
+        if "code" in received and not received.get("wrapping_up"):
+            raise KeyboardInterrupt
+
+    received["held"] = held
     previous = {sig: signal.signal(sig, handler) for sig in (signal.SIGINT, signal.SIGTERM)}
     try:
         yield received

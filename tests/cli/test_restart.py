@@ -139,3 +139,33 @@ def test_sigterm_and_sigint_stop_gracefully(tmp_path, sig, code):
         t_last = f["time"][-1]
         assert np.isfinite(f["position"][-1]).all()
     assert torch.load(ckpt, weights_only=True)["body"]["solver"]["time"] == t_last
+
+
+def test_a_signal_while_a_frame_is_written_waits_for_the_frame(tmp_path, monkeypatch):
+    """The signal lands inside the trajectory write of the third frame (as it can under load): the frame
+    is finished first, so the trajectory and the last checkpoint end at the same state."""
+    from torchsph.cli import validate
+    from torchsph.io.hdf5 import TrajectoryWriter
+    from torchsph.run import run
+
+    real, calls = TrajectoryWriter.write, []
+
+    def write_then_signal(self, *args, **kwargs):
+        calls.append(1)
+        if len(calls) == 3:
+            os.kill(os.getpid(), signal.SIGTERM)  # delivered before the write below returns
+            time.sleep(0.05)
+        return real(self, *args, **kwargs)
+
+    monkeypatch.setattr(TrajectoryWriter, "write", write_then_signal)
+    out = tmp_path / "run"
+    cfg = validate(["scene.dx=0.1", "t_end=1", "output.every=0.01", "output.quiet=true", "output.vtk=false",
+                    "output.plots=false", f"output.dir={out}"])
+    assert run(cfg, out) == 143
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["status"] == "interrupted" and summary["message"] == "stopped by SIGTERM"
+    with h5py.File(out / "trajectory.h5", "r") as f:
+        times = f["time"][:]
+    ckpt = sorted((out / "checkpoints").glob("step_*.pt"))[-1]
+    assert len(times) == 3 and abs(times[-1] - 0.02) < 1e-12
+    assert torch.load(ckpt, weights_only=True)["body"]["solver"]["time"] == times[-1]
