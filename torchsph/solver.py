@@ -14,8 +14,8 @@ import torch
 
 from .corrections import LEVELS
 from .diagnostics import SimulationError, check_health, fluid_totals
-from .hooks import Hook
 from .fields import FIELDS, declared
+from .hooks import Hook
 from .integrators import AdaptiveTimeStep, KickDriftKick
 from .kernels import get_kernel
 from .neighbours import Box, NeighbourList, pairs_from_indices
