@@ -49,7 +49,8 @@ class State:
         return self.fields["x"].shape[1]
 
     def is_kind(self, kind: Kind) -> Tensor:
-        """Boolean mask (N,) of particles of one kind, cached (kinds do not change)."""
+        """Boolean mask (N,) of particles of one kind, cached for this kind tensor (replace() with a new
+        `kind` starts a new cache)."""
         if kind not in self._masks:
             self._masks[kind] = self.kind == kind
         return self._masks[kind]
@@ -58,8 +59,9 @@ class State:
         """A new State sharing unchanged tensors; `fields=` entries merge into the field dict."""
         new_fields = dict(self.fields)
         new_fields.update(updates.pop("fields", {}))
-        out = State(fields=new_fields, kind=self.kind, time=self.time, step=self.step, dt=self.dt,
-                    _masks=self._masks)
+        kind = updates.pop("kind", self.kind)
+        out = State(fields=new_fields, kind=kind, time=self.time, step=self.step, dt=self.dt,
+                    _masks=self._masks if kind is self.kind else {})
         for key, value in updates.items():
             setattr(out, key, value)
         return out

@@ -190,3 +190,15 @@ def test_progress_lines_in_a_log():
     Progress(0.0, 2.0, quiet=True, interactive=False, interval=0.0, stream=quiet).update(
         State({}, torch.zeros(1), time=1.0, step=1))
     assert quiet.getvalue() == ""
+
+
+def test_kind_masks_follow_a_new_kind_tensor():
+    from torchsph.state import Kind, State
+    kind = torch.tensor([Kind.FLUID, Kind.WALL, Kind.FLUID])
+    state = State({"x": torch.zeros(3, 2)}, kind)
+    assert state.is_kind(Kind.FLUID).tolist() == [True, False, True]
+    same = state.replace(time=1.0)
+    assert same.is_kind(Kind.FLUID) is state.is_kind(Kind.FLUID)  # the cache is shared while kind is
+    changed = state.replace(kind=torch.tensor([Kind.WALL, Kind.WALL, Kind.FLUID]))
+    assert changed.is_kind(Kind.FLUID).tolist() == [False, False, True]
+    assert state.is_kind(Kind.FLUID).tolist() == [True, False, True]
