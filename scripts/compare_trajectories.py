@@ -95,8 +95,10 @@ def against_ref(ref: str, tol: float, only: str) -> int:
     with tempfile.TemporaryDirectory(prefix="compare_") as tmp:
         tmp = Path(tmp)
         tree = tmp / "ref"
-        subprocess.run(["git", "-C", str(ROOT), "worktree", "add", "--detach", str(tree), ref], check=True,
-                       capture_output=True)
+        made = subprocess.run(["git", "-C", str(ROOT), "worktree", "add", "--detach", str(tree), ref],
+                              capture_output=True, text=True)
+        if made.returncode != 0:  # an unknown commit, or not a git checkout
+            raise SystemExit(f"--ref {ref}: {made.stderr.strip().splitlines()[-1] if made.stderr.strip() else 'git failed'}")
         try:
             script = tree / "scripts" / "compare_trajectories.py"
             if not script.is_file():
