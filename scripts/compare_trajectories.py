@@ -84,11 +84,15 @@ def compare(before: Path, after: Path, tol: float) -> int:
     for run in names:
         cells = [f"{worst[(run, f)]:.1e}" if (run, f) in worst else "-" for f in fields]
         print(f"| {run} | " + " | ".join(cells) + " |")
-    for key in missing:
-        print(f"only in {'before' if key in a.files else 'after'}: {key}")
+    lost = [key for key in missing if key in a.files]
+    new = sorted({key.split("|")[0] for key in missing if key in b.files})
+    for key in lost:
+        print(f"only in before: {key}")
+    if new:  # runs the earlier code did not have (a new scene): nothing to compare them with
+        print(f"new runs, not compared: {', '.join(new)}")
     bad = [k for k, v in worst.items() if not v <= tol]
     print(f"\n{len(worst) - len(bad)} of {len(worst)} within {tol:g}" + (f"; above: {bad}" if bad else ""))
-    return 1 if bad or missing else 0
+    return 1 if bad or lost else 0
 
 
 def against_ref(ref: str, tol: float, only: str) -> int:

@@ -47,6 +47,9 @@ DOCUMENTED = {
     "couette": {s: [f"scheme={s}"] for s in ("delta_sph", "wcsph", "transport_velocity")},
     "lid_driven_cavity": {"delta_sph alpha_delta=0": ["scheme=delta_sph", "scheme.alpha_delta=0"]},
     "droplet": {"wcsph": ["scheme=wcsph"]},
+    # conduction only (no fluid: the scheme's fluid terms are not built)
+    **{name: {"heat_conduction": []} for name in ("heat_slabs", "heat_slabs_2d", "heat_square", "heated_slab")},
+    "heated_tank": {"delta_sph": ["scheme=delta_sph"]},
 }
 
 

@@ -38,3 +38,50 @@ def couette_startup(y, t: float, speed: float, nu: float, width: float, terms: i
         v = v + 2.0 * speed / (n * math.pi) * (-1) ** n * torch.sin(n * math.pi * y / width) \
             * math.exp(-n ** 2 * math.pi ** 2 * nu * t / width ** 2)
     return v
+
+
+def contact_temperature(x, t: float, t_a: float, k_a: float, rho_c_a: float, t_b: float, k_b: float,
+                        rho_c_b: float):
+    """Temperature of two semi-infinite bodies in contact at x = 0 from t = 0, body a (x < 0) at t_a and
+    body b (x > 0) at t_b (Carslaw & Jaeger 1959, Conduction of Heat in Solids, section 2.15):
+
+        T_c = (e_a t_a + e_b t_b) / (e_a + e_b),   e = sqrt(k rho c)   (constant at the contact)
+        T(x < 0) = T_c + (t_a - T_c) erf(|x| / (2 sqrt(alpha_a t))),   alpha = k / (rho c)
+        T(x > 0) = T_c + (t_b - T_c) erf(x / (2 sqrt(alpha_b t)))
+
+    x: positions (tensor or float); t > 0."""
+    x = torch.as_tensor(x, dtype=torch.float64)
+    e_a, e_b = math.sqrt(k_a * rho_c_a), math.sqrt(k_b * rho_c_b)
+    t_c = (e_a * t_a + e_b * t_b) / (e_a + e_b)
+    a_side = t_c + (t_a - t_c) * torch.erf(-x / (2.0 * math.sqrt(k_a / rho_c_a * t)))
+    b_side = t_c + (t_b - t_c) * torch.erf(x / (2.0 * math.sqrt(k_b / rho_c_b * t)))
+    return torch.where(x < 0, a_side, b_side)
+
+
+def square_cooling(x, y, t: float, side: float, alpha: float, t_initial: float, t_wall: float, terms: int = 100):
+    """Temperature in a square [0, L]^2 at t_initial whose edges are held at t_wall from t = 0 (the
+    product of two one-dimensional sine series; Carslaw & Jaeger 1959, section 6.3):
+
+        T = t_wall + (t_initial - t_wall) sum_{m, n odd} 16 / (pi^2 m n) sin(m pi x / L) sin(n pi y / L)
+                                                        exp(-(m^2 + n^2) pi^2 alpha t / L^2)
+
+    x, y: positions (tensors or floats); `terms` odd modes per axis."""
+    x, y = torch.as_tensor(x, dtype=torch.float64), torch.as_tensor(y, dtype=torch.float64)
+    modes = torch.arange(terms, dtype=torch.float64) * 2 + 1
+    decay = torch.exp(-modes ** 2 * math.pi ** 2 * alpha * t / side ** 2)
+    sx = torch.sin(math.pi * x.unsqueeze(-1) * modes / side) * decay / modes  # (..., M)
+    sy = torch.sin(math.pi * y.unsqueeze(-1) * modes / side) * decay / modes
+    return t_wall + (t_initial - t_wall) * 16.0 / math.pi ** 2 * sx.sum(-1) * sy.sum(-1)
+
+
+def flux_heating(x, t: float, q: float, k: float, rho_c: float, t0: float):
+    """Temperature of a semi-infinite body x > 0 at t0 heated from t = 0 by a constant flux q (W/m^2)
+    through its face x = 0 (Carslaw & Jaeger 1959, section 2.9):
+
+        T = t0 + (2 q / k) sqrt(alpha t / pi) exp(-x^2 / (4 alpha t)) - (q x / k) erfc(x / (2 sqrt(alpha t)))
+
+    with alpha = k / (rho c); x: positions (tensor or float); t > 0."""
+    x = torch.as_tensor(x, dtype=torch.float64)
+    alpha = k / rho_c
+    return t0 + 2.0 * q / k * math.sqrt(alpha * t / math.pi) * torch.exp(-x ** 2 / (4.0 * alpha * t)) \
+        - q * x / k * torch.erfc(x / (2.0 * math.sqrt(alpha * t)))

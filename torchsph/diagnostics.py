@@ -12,7 +12,8 @@ class SimulationError(RuntimeError):
 
 def fluid_totals(state: State, g) -> dict[str, torch.Tensor]:
     """Mass, linear momentum, kinetic and potential energy of the fluid (tensors, no sync); with an
-    internal energy field e (a gas) also the internal energy sum m e, counted in the total."""
+    internal energy field e (a gas) also the internal energy sum m e, counted in the total; with heat
+    conduction the heat sum C T of every conducting body ("thermal", not in the total)."""
     fluid = state.is_kind(Kind.FLUID)
     m, v, x = state["m"][fluid], state["v"][fluid], state["x"][fluid]
     gt = torch.as_tensor(g, dtype=x.dtype, device=x.device)
@@ -23,6 +24,8 @@ def fluid_totals(state: State, g) -> dict[str, torch.Tensor]:
     if "e" in state:
         out["internal"] = (m * state["e"][fluid]).sum()
         out["total"] = out["total"] + out["internal"]
+    if "heat_capacity" in state:  # heat conduction: the heat of every conducting body, fluid or not (J, from 0 K)
+        out["thermal"] = (state["heat_capacity"] * state["T"] * (state["conductivity"] > 0)).sum()
     return out
 
 

@@ -48,7 +48,7 @@ class KickDriftKick:
         rates = [f for f in present if f.role == "rate"]
         drifts = [f for f in present if f.role == "drift"]
         corrections = [f for f in present if f.role == "position_correction"]
-        kicked = {r.name: _where(state, r.integrated_by) for r in rates}  # (N,) bool: who integrates it
+        kicked = {r.name: state.integrating(r.of, r.integrated_by) for r in rates}  # (N,) bool: who integrates it
         weights = {r.name: _broadcast(kicked[r.name], state[r.of]) for r in rates}
         halves = {r.of: state[r.of] + half * state[r.name] * weights[r.name] for r in rates}
         predicted = {r.of: halves[r.of] + half * state[r.name] * weights[r.name] for r in rates}
@@ -77,14 +77,6 @@ class KickDriftKick:
         return out.replace(fields=ends)
 
 
-def _where(state: State, kinds) -> torch.Tensor:
-    """(N,) bool: the particles of any of `kinds`."""
-    mask = state.is_kind(kinds[0])
-    for kind in kinds[1:]:
-        mask = mask | state.is_kind(kind)
-    return mask
-
-
 def _broadcast(mask: torch.Tensor, like: torch.Tensor, dtype=None) -> torch.Tensor:
     """The (N,) mask as `dtype` (like's, by default), shaped to broadcast against like (N, ...)."""
     return mask.to(dtype or like.dtype).reshape(mask.shape + (1,) * (like.dim() - 1))
@@ -93,7 +85,8 @@ def _broadcast(mask: torch.Tensor, like: torch.Tensor, dtype=None) -> torch.Tens
 @dataclass
 class AdaptiveTimeStep:
     """dt = min(CFL_a h / (c0 + |v|max), CFL_f sqrt(h / |a|max), CFL_v h^2 / nu) over fluid particles
-    (Monaghan 1992; Morris et al. 1997 eqs. 9-10; Adami et al. 2012 eq. 29)."""
+    (Monaghan 1992; Morris et al. 1997 eqs. 9-10; Adami et al. 2012 eq. 29), and the limits the step's
+    terms give (heat conduction's h^2 / alpha)."""
 
     h: float
     c0: float
@@ -102,6 +95,8 @@ class AdaptiveTimeStep:
     cfl_force: float = 0.25
     cfl_viscous: float = 0.125
     dt_max: float = math.inf
+    # terms with a stability limit of their own (a method time_step_limit(state) -> {name: dt})
+    terms: tuple = ()
 
     def limits(self, state: State) -> dict[str, float]:
         fluid = state.is_kind(Kind.FLUID)
@@ -110,8 +105,11 @@ class AdaptiveTimeStep:
         both = torch.stack([self.cfl_acoustic * self.h / (self.c0 + vmax),
                             self.cfl_force * torch.sqrt(self.h / amax)]).tolist()  # one sync per step
         nu = float(self.nu)
-        return {"acoustic": both[0], "force": both[1],
-                "viscous": self.cfl_viscous * self.h ** 2 / nu if nu > 0 else math.inf}
+        out = {"acoustic": both[0], "force": both[1],
+               "viscous": self.cfl_viscous * self.h ** 2 / nu if nu > 0 else math.inf}
+        for term in self.terms:
+            out.update(term.time_step_limit(state))
+        return out
 
     def __call__(self, state: State) -> float:
         return min(min(self.limits(state).values()), self.dt_max)

@@ -28,7 +28,8 @@ Algorithm (``find_pairs``):
    candidate lists with ``repeat_interleave``/``arange`` tricks, in chunks of
    bounded size (memory proportional to the candidates of one chunk).
 4. Filter.  Candidates are kept when ``r < radius`` (strict; minimum image on
-   periodic axes) and not both excluded; indices are oriented ``i < j`` and the
+   periodic axes) and, given ``links = (group, table)``, only when ``table[group_i, group_j]``
+   (the solver's groups are bodies, its table the union of its terms' relations); indices are oriented ``i < j`` and the
    result is sorted by ``(i, j)`` (deterministic order) through one sort of the
    distinct keys ``i * N + j``.  ``rij`` and ``r`` of the kept pairs are then
    recomputed from ``x`` by gather, so they are differentiable.
@@ -217,17 +218,34 @@ def _empty_pairs(x: Tensor, n: int) -> Pairs:
     return Pairs(e, e.clone(), rij, _norm(rij), n)
 
 
-def _check(x: Tensor, box: Box, exclude: Optional[Tensor]) -> None:
+# a pair filter: (group (N,) int64, table (G, G) bool, symmetric): keep a pair when table[group_i, group_j]
+Links = Tuple[Tensor, Tensor]
+
+
+def _check(x: Tensor, box: Box, links: Optional[Links]) -> None:
     if x.dim() != 2 or x.shape[1] != box.dim:
         raise ValueError(f"x must have shape (N, {box.dim}), got {tuple(x.shape)}")
-    if exclude is not None and exclude.shape != (x.shape[0],):
-        raise ValueError("exclude must have shape (N,)")
+    if links is not None:
+        group, table = links
+        if group.shape != (x.shape[0],):
+            raise ValueError(f"links: the group index must have shape ({x.shape[0]},), got {tuple(group.shape)}")
+        if table.dim() != 2 or table.shape[0] != table.shape[1] or not torch.equal(table, table.T):
+            raise ValueError("links: the table must be a square symmetric (G, G) bool tensor")
+
+
+def _linked(links: Optional[Links], device) -> Optional[Tuple[Tensor, Tensor, int]]:
+    """(group, flattened table, G) on `device`, or None for no filter."""
+    if links is None:
+        return None
+    group, table = links
+    return group.to(device=device, dtype=torch.long), table.to(device=device, dtype=torch.bool).reshape(-1), \
+        table.shape[0]
 
 
 # ------------------------------------------------------------------ brute force
-def brute_force_pairs(x: Tensor, radius: float, box: Box, exclude: Optional[Tensor] = None) -> Pairs:
+def brute_force_pairs(x: Tensor, radius: float, box: Box, links: Optional[Links] = None) -> Pairs:
     """O(N^2) reference: all pairs i < j with r < radius (tiny systems / tests only)."""
-    _check(x, box, exclude)
+    _check(x, box, links)
     n = x.shape[0]
     radius = float(radius)
     if n < 2 or radius <= 0:
@@ -236,9 +254,10 @@ def brute_force_pairs(x: Tensor, radius: float, box: Box, exclude: Optional[Tens
     with torch.no_grad():
         _, r = _geometry(x.detach(), i, j, box)
         keep = r < radius
-        if exclude is not None:
-            ex = exclude.to(device=x.device, dtype=torch.bool)
-            keep &= ~(ex[i] & ex[j])
+        linked = _linked(links, x.device)
+        if linked is not None:
+            group, flat, g = linked
+            keep &= flat[group[i] * g + group[j]]
         i, j = i[keep], j[keep]
     rij, r = _geometry(x, i, j, box)
     return Pairs(i, j, rij, r, n)
@@ -353,10 +372,10 @@ def _half_stencil(g: _Grid) -> List[Tuple[int, ...]]:
 
 # ------------------------------------------------------------------ cell search
 def _cell_search(
-    x: Tensor, radius: float, box: Box, exclude: Optional[Tensor] = None, chunk: Optional[int] = None
+    x: Tensor, radius: float, box: Box, links: Optional[Links] = None, chunk: Optional[int] = None
 ) -> Tuple[Tensor, Tensor, int]:
     """Half-list indices (i, j), sorted by (i, j), with r < radius; plus #candidates examined."""
-    _check(x, box, exclude)
+    _check(x, box, links)
     x = x.detach()
     n, d = x.shape
     dev = x.device
@@ -374,9 +393,9 @@ def _cell_search(
     cs, order = torch.sort(cid, stable=True)
     cc = coords.index_select(0, order)  # sorted cell coordinates
     xs = x.index_select(0, order)  # sorted positions
-    exs = None
-    if exclude is not None:
-        exs = exclude.to(device=dev, dtype=torch.bool).index_select(0, order)
+    linked = _linked(links, dev)
+    if linked is not None:  # groups in sorted order
+        linked = (linked[0].index_select(0, order),) + linked[1:]
 
     T = g.total
     dense = T <= 8 * n + (1 << 16)
@@ -478,8 +497,9 @@ def _cell_search(
                     dk = dk - torch.floor(dk / Lt[k] + 0.5) * Lt[k]
                 r2 = dk * dk if r2 is None else r2 + dk * dk
             keep = torch.sqrt(r2) < radius
-            if exs is not None:
-                keep &= ~(exs.index_select(0, p) & exs.index_select(0, q))
+            if linked is not None:
+                group, flat, n_groups = linked
+                keep &= flat.index_select(0, group.index_select(0, p) * n_groups + group.index_select(0, q))
             sel = torch.nonzero(keep).squeeze(1)
             oa = order.index_select(0, p.index_select(0, sel))
             ob = order.index_select(0, q.index_select(0, sel))
@@ -494,9 +514,10 @@ def _cell_search(
     return i, key - i * n, total
 
 
-def find_pairs(x: Tensor, radius: float, box: Box, exclude: Optional[Tensor] = None) -> Pairs:
-    """All pairs i < j with r < radius (minimum image), sorted by (i, j); cell-list search."""
-    i, j, _ = _cell_search(x, radius, box, exclude)
+def find_pairs(x: Tensor, radius: float, box: Box, links: Optional[Links] = None) -> Pairs:
+    """All pairs i < j with r < radius (minimum image), sorted by (i, j); cell-list search; `links`
+    keeps only the pairs of linked groups (see the module docstring)."""
+    i, j, _ = _cell_search(x, radius, box, links)
     if i.numel() == 0:
         return _empty_pairs(x, x.shape[0])
     rij, r = _geometry(x, i, j, box)
@@ -518,13 +539,13 @@ class NeighbourList:
     """Verlet list: search with radius + skin, rebuild only when some particle moved more
     than skin/2 since the last build (minimum-image displacement)."""
 
-    def __init__(self, radius: float, box: Box, skin: float = 0.0, exclude: Optional[Tensor] = None):
+    def __init__(self, radius: float, box: Box, skin: float = 0.0, links: Optional[Links] = None):
         self.radius = float(radius)
         self.skin = float(skin)
         if self.skin < 0:
             raise ValueError("skin must be >= 0")
         self.box = box
-        self._exclude = exclude
+        self._links = links
         self.n_builds = 0
         self.last_candidates = 0  # candidate pairs examined by the last build
         self._x_ref: Optional[Tensor] = None
@@ -532,12 +553,12 @@ class NeighbourList:
         self._j: Optional[Tensor] = None
 
     @property
-    def exclude(self) -> Optional[Tensor]:
-        return self._exclude
+    def links(self) -> Optional[Links]:
+        return self._links
 
-    @exclude.setter
-    def exclude(self, value: Optional[Tensor]) -> None:
-        self._exclude = value
+    @links.setter
+    def links(self, value: Optional[Links]) -> None:
+        self._links = value
         self.invalidate()
 
     def invalidate(self) -> None:
@@ -559,7 +580,7 @@ class NeighbourList:
         """Candidate pair indices (i, j) with r < radius + skin at the last build; rebuilds when needed."""
         if self._needs_rebuild(x):
             self._i, self._j, self.last_candidates = _cell_search(
-                x.detach(), self.radius + self.skin, self.box, self._exclude
+                x.detach(), self.radius + self.skin, self.box, self._links
             )
             self._x_ref = x.detach().clone()
             self.n_builds += 1

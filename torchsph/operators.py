@@ -62,12 +62,14 @@ class PairRate(NamedTuple):
     to_j: Tensor
 
 
-def select_contact(wall: Tensor, i: Tensor, j: Tensor) -> tuple[Tensor, Tensor]:
-    """Positions of the pairs (i, j) with exactly one wall end, and whether that end is i
-    (for PairCache.contact)."""
-    wall_i, wall_j = wall[i], wall[j]
-    index = torch.nonzero(wall_i != wall_j).squeeze(-1)
-    return index, wall_i[index]
+def select_relation(table: Tensor, dest: Tensor | None, body: Tensor, i: Tensor, j: Tensor):
+    """The pairs (i, j) of the list that a relation holds: positions in the list, and for a one-sided
+    relation (`dest`: (B,) bool of its destination bodies, None for a two-sided one) whether the pair
+    must be flipped so that i is the destination end (for PairCache.subset)."""
+    b_i, b_j = body[i], body[j]
+    index = torch.nonzero(table[b_i, b_j]).squeeze(-1)
+    flip = None if dest is None else ~dest[b_i[index]]
+    return index, flip
 
 
 def sum_to_i(n: int, pairs: Pairs, to_i: Tensor) -> Tensor:
@@ -108,30 +110,31 @@ class PairCache:
     (rho_i, rho_j); `cache.computed` lists what was evaluated (tests assert on it).
     """
 
-    def __init__(self, pairs: Pairs, state: State, kernel: Kernel, h: float,
-                 contact: tuple[Tensor, Tensor] | None = None):
+    def __init__(self, pairs: Pairs, state: State, kernel: Kernel, h: float):
         self.pairs, self.state, self.kernel, self.h = pairs, state, kernel, h
-        self._contact_index = contact
-        self._contact: PairCache | None = None
         self._values: dict[str, Tensor] = {}
         self._gathered: dict[str, tuple[Tensor, Tensor]] = {}
         self.shared: dict[str, object] = {}  # per-step objects a set term builds for later terms
 
-    @property
-    def contact(self) -> "PairCache":
-        """The fluid-wall pairs only, oriented wall (i) -> fluid (j), with their own lazy cache:
-        the contact relation of SPHinXsys, so wall terms cost the few pairs at walls, not all pairs.
-        Built from (positions in the pair list, wall-is-i flags) that the solver selects once per
-        neighbour-list build."""
-        if self._contact is None:
-            index, wall_is_i = self._contact_index
-            p = self.pairs
-            i, j = p.i[index], p.j[index]
-            sign = torch.where(wall_is_i, 1.0, -1.0).to(p.rij.dtype).unsqueeze(-1)
-            oriented = Pairs(torch.where(wall_is_i, i, j), torch.where(wall_is_i, j, i),
-                             sign * p.rij[index], p.r[index], p.n)
-            self._contact = PairCache(oriented, self.state, self.kernel, self.h)
-        return self._contact
+    def subset(self, index: Tensor, flip: Tensor | None = None, reducers=None) -> "PairCache":
+        """The cache of the pairs at positions `index` of this one (a relation's pairs, see
+        operators.select_relation), with its own lazy values; `flip` (per selected pair) swaps the ends
+        so that i is the relation's destination (r_ij then points from j to i as always)."""
+        p = self.pairs
+        i, j, rij = p.i[index], p.j[index], p.rij[index]
+        if flip is not None:
+            sign = torch.where(flip, -1.0, 1.0).to(rij.dtype).unsqueeze(-1)
+            i, j, rij = torch.where(flip, j, i), torch.where(flip, i, j), sign * rij
+        return PairCache(Pairs(i, j, rij, p.r[index], p.n, reducers), self.state, self.kernel, self.h)
+
+    def of(self, relation) -> "PairCache":
+        """The cache of a relation's pairs among these (bodies.Relation), from the state's bodies; the
+        solver selects the same pairs once per neighbour-list build instead."""
+        bodies, device = self.state.bodies, self.pairs.i.device
+        dest = relation.orientation(bodies)
+        index, flip = select_relation(relation.links(bodies).to(device), None if dest is None else dest.to(device),
+                                      self.state.body, self.pairs.i, self.pairs.j)
+        return self.subset(index, flip)
 
     # name -> recipe; each recipe may ask the cache for what it depends on
     RECIPES: dict[str, Callable[["PairCache"], Tensor]] = {
@@ -152,8 +155,6 @@ class PairCache:
     def refresh(self, state: State, changed) -> None:
         """A set term replaced some fields: drop their stale gathers."""
         self.state = state
-        if self._contact is not None:
-            self._contact.refresh(state, changed)
         for name in changed:
             self._gathered.pop(name, None)
             self._values.pop(f"{name}_ij", None)

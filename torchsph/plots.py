@@ -144,7 +144,7 @@ def _marker_area(x: np.ndarray, ax1: int, axes_in=(5.4, 4.2)) -> float:
 
 
 def snapshot_png(x, values, kind, path, label: str = "p (Pa)", title: str = "") -> None:
-    """Particles x (N, d) coloured by values (N,), walls (kind != 0) in grey, with a colour bar.
+    """Particles x (N, d) coloured by values (N,), those with kind != 0 (walls) in grey, with a colour bar.
 
     2-D: x-y plane, equal aspect; 3-D: projected onto the x-z plane (first and last axes); 1-D: values
     against x. Markers are sized to the particle spacing (see _marker_area), so 2k and 200k particles both

@@ -100,22 +100,27 @@ class RunFiles:
         state = solver.state
         probes = dict(solver.scene.probes, **(out.get("probes") or {}))
         check_probes(probes, state.dim, solver.box.lo.tolist(), solver.box.hi.tolist())
-        missing = [f for f in out["probe_fields"] if f not in state]
+        missing = [f for f in out["probe_fields"] if f not in state] if probes else []
         if missing:
             raise ConfigError(f"output.probe_fields: {missing[0]!r} is not a field of this run; allowed: "
                               f"{', '.join(solver.fields)}")
-        self.saved = [FIELDS[k] for k in solver.fields if FIELDS[k].role != "static"]  # the mass: once
+        self.saved = [FIELDS[k] for k in solver.fields if FIELDS[k].role != "static"]  # the constants: once
         fields = {f.output: (tuple(state[f.name].shape[1:]), f.unit) for f in self.saved}
+        # the body of each particle and the scene's other constants (conductivity, ...), written once
+        static = {"body": (state.body, "1")} | {FIELDS[k].output: (state[k], FIELDS[k].unit) for k in solver.fields
+                                                 if FIELDS[k].role == "static" and k != "m"}
         attrs = {"config": yaml.safe_dump(cfg, sort_keys=False), "version": __version__, "dim": state.dim,
                  "scene": solver.scene.name, "scheme": solver.scheme_name, "kernel": solver.kernel.name,
-                 "dx": solver.scene.dx, "h": solver.h}
+                 "dx": solver.scene.dx, "h": solver.h,
+                 "bodies": json.dumps([{"name": b.name, "role": b.role} for b in solver.scene.bodies])}
         self.trajectory = TrajectoryWriter(out_dir / "trajectory.h5", state.kind, state["m"], fields, attrs,
-                                           particle_type_names=KIND_NAMES)
+                                           particle_type_names=KIND_NAMES, static=static)
         self.vtk = None
         if out["vtk"]:
             from .io.vtk import ParaViewSeries
             self.vtk = ParaViewSeries(out_dir / "paraview", "frames",
-                                      static={"particle_type": state.kind, "mass": state["m"]})
+                                      static={"particle_type": state.kind, "mass": state["m"],
+                                              **{k: v for k, (v, _) in static.items()}})
         self.probes = ProbeRecorder(list(probes), list(probes.values()), list(out["probe_fields"]),
                                     out_dir / "probes.csv", solver.kernel, solver.h, solver.box) if probes else None
         self.rows: list[dict] = []
@@ -187,8 +192,10 @@ class RunFiles:
             return
         scene, state = self.solver.scene, self.solver.state
         plots.diagnostics_png(self.rows, self.dir / "diagnostics.png", title=scene.name)
-        plots.snapshot_png(state["x"], state["p"], state.kind, self.dir / "snapshot.png", label="p (Pa)",
-                           title=f"{scene.name}, t = {state.time:.4g} s")
+        name, roles = scene.snapshot
+        coloured = torch.tensor([b.role in roles for b in scene.bodies], device=state.body.device)[state.body]
+        plots.snapshot_png(state["x"], state[name], (~coloured).long(), self.dir / "snapshot.png",
+                           label=f"{name} ({FIELDS[name].unit})", title=f"{scene.name}, t = {state.time:.4g} s")
         if self.probes is not None:
             self.probes.plot(self.dir / "probes.png", scene.scales)
 
@@ -383,7 +390,8 @@ def summarise(solver: Solver, files: RunFiles, wall: float, steps: int, code: in
         "kernel": solver.kernel.name, "particles": state.n, "fluid_particles": int(state.is_kind(Kind.FLUID).sum()),
         "steps": steps, "time": state.time, "wall_s": wall,
         "particle_steps_per_s": state.n * steps / max(wall, 1e-9),
-        "mass_drift": (float(e1["mass"]) - mass0) / mass0,
+        "mass_drift": (float(e1["mass"]) - mass0) / mass0 if mass0 > 0 else None,
+        "heat_change": (float(e1["thermal"]) - float(e0["thermal"])) / float(e0["thermal"]) if "thermal" in e0 else None,
         "energy_drift": (float(e1["total"]) - energy0) / energy_scale if energy_scale > 0 else None,
         "operator": solver.physics.operator, "fallback_particle_steps": int(solver.fallback_particle_steps),
         "frames": files.trajectory.n_frames, "output_dir": str(out_dir),
@@ -398,7 +406,9 @@ def summary_text(s: dict) -> str:
         f"{s['scene']} {s['status']}: t = {s['time']:.4g} s after {s['steps']} steps",
         f"  particles     {s['particles']:,} ({s['fluid_particles']:,} fluid)",
         f"  wall time     {s['wall_s']:.1f} s, {s['particle_steps_per_s'] / 1e6:.3g} M particle-steps/s",
-        f"  mass drift    {s['mass_drift']:+.3g} (relative)",
+        *([f"  mass drift    {s['mass_drift']:+.3g} (relative)"] if s["mass_drift"] is not None else []),
+        *([f"  heat change   {100 * s['heat_change']:+.3g} % of the initial heat (conserved unless a body holds T fixed)"]
+          if s.get("heat_change") is not None else []),
         "  energy drift  - (the run starts with no mechanical energy)" if s["energy_drift"] is None
         else f"  energy drift  {100 * s['energy_drift']:+.3g} % of the initial mechanical energy",
         *([f"  operator      {s['operator']}: {s['fallback_particle_steps']:,} particle-steps fell back to a "

@@ -5,9 +5,9 @@ the numerical ones (``artificial_viscosity`` for plain WCSPH, ``delta_density_di
 ``delta_velocity_diffusion`` for delta-SPH, ``riemann_flux`` and ``muscl`` for Riemann SPH,
 ``transport_velocity`` for the transport-velocity formulation of confined flows). Each
 effect maps to its terms; nothing else is built, so an effect that is off costs nothing and
-allocates nothing. A term may name terms it supersedes (`Term.replaces`): the Riemann flux replaces
-the plain continuity and pressure force, its MUSCL form the first-order flux, and the one-sided
-Riemann wall the Adami wall pressure.
+allocates nothing. An effect's factory sees the other effects of the step (`Context`) and builds
+the form they call for: with `riemann_flux` the continuity, pressure force and wall model are the
+flux's and the Adami ones are never built, with `muscl` the flux is the reconstructed one.
 """
 from __future__ import annotations
 
@@ -16,12 +16,13 @@ from typing import Callable, Sequence
 
 from . import eos as eos_module
 from . import riemann
+from .bodies import Body
 from .corrections import OPERATORS
 from .terms import (ArtificialViscosity, Continuity, DensityDiffusion, EquationOfState, GradientCorrection, Gravity,
                     LaminarViscosity, PressureForce, RenormalisedDensityGradient, SetTerm, Term,
                     WallGhostVelocity, WallPressure)
 from .terms import Muscl, NumberVolume, ParticleShifting, PrimitiveGradients, RiemannFlux, RiemannWall, ThermalEnergy
-from .terms import surface_tension_terms
+from .terms import HeatConduction, HeatFluxWall, IsothermalWall, surface_tension_terms
 from .terms import ArtificialStress, SplashTensionRelease, SummationDensity, TransportVelocity
 
 SLIP = ("free_slip", "no_slip")
@@ -94,49 +95,64 @@ SCHEMES: dict[str, tuple[str, ...]] = {
 
 
 @dataclass
-class _Walls:
-    present: bool
+class Context:
+    """What an effect's factory may ask about the step it builds for: whether the scene has walls, their
+    slip condition, and every effect of the step (a factory builds the form its companions call for:
+    the Riemann flux its MUSCL form when `muscl` is on, the energy equation nothing when the flux
+    carries it)."""
+
+    walls: bool
     slip: str
+    effects: tuple[str, ...] = ()
 
     @property
     def viscous_velocity(self) -> str:  # what walls show viscous terms
-        return "v_ghost" if self.present and self.slip == "no_slip" else "v"
+        return "v_ghost" if self.walls and self.slip == "no_slip" else "v"
 
     @property
     def fluid_only(self) -> bool:  # free-slip: viscous terms skip fluid-wall pairs
-        return self.present and self.slip == "free_slip"
+        return self.walls and self.slip == "free_slip"
+
+    @property
+    def riemann(self) -> bool:  # the Riemann flux carries continuity, the pressure force and the walls
+        return "riemann_flux" in self.effects
 
 
-def _viscous(make: Callable[[Physics, _Walls], Term]):
-    return lambda ph, walls: [make(ph, walls)]
+def _viscous(make: Callable[[Physics, Context], Term]):
+    return lambda ph, ctx: [make(ph, ctx)]
 
 
-EFFECTS: dict[str, Callable[[Physics, _Walls], list[Term]]] = {
-    "gravity": lambda ph, walls: [Gravity(ph.g)],
-    "viscosity": _viscous(lambda ph, w: LaminarViscosity(ph.nu, w.viscous_velocity, w.fluid_only)),
-    "artificial_viscosity": _viscous(lambda ph, w: ArtificialViscosity(
-        ph.alpha, ph.c0, ph.h, True, w.viscous_velocity, w.fluid_only)),
-    "delta_velocity_diffusion": _viscous(lambda ph, w: ArtificialViscosity(
-        ph.alpha_delta, ph.c0, ph.h, False, w.viscous_velocity, w.fluid_only)),
-    "delta_density_diffusion": lambda ph, walls: [
+def _riemann_terms(ph: Physics, ctx: Context) -> list[Term]:
+    """The Riemann flux between fluid particles and, with walls, the one-sided Riemann wall; first order,
+    or with MUSCL reconstruction when the step has the effect muscl."""
+    muscl = "muscl" in ctx.effects
+    flux = RiemannFlux(ph.pair_solver(), Muscl(ph.slope_limiter) if muscl else None, energy=ph.gas,
+                       name="riemann_flux_muscl" if muscl else "riemann_flux", volume=ph.riemann_volume)
+    wall = [RiemannWall(ph.pair_solver(), ph.g, ph.wall_acceleration, ph.gas, ph.riemann_volume,
+                        ph.slope_limiter if muscl else None, name="riemann_wall_muscl" if muscl else "riemann_wall")]
+    return ([NumberVolume()] if ph.riemann_volume == "number" else []) + [flux] + (wall if ctx.walls else [])
+
+
+EFFECTS: dict[str, Callable[[Physics, Context], list[Term]]] = {
+    "gravity": lambda ph, ctx: [Gravity(ph.g)],
+    "viscosity": _viscous(lambda ph, c: LaminarViscosity(ph.nu, c.viscous_velocity, c.fluid_only)),
+    "artificial_viscosity": _viscous(lambda ph, c: ArtificialViscosity(
+        ph.alpha, ph.c0, ph.h, True, c.viscous_velocity, c.fluid_only)),
+    "delta_velocity_diffusion": _viscous(lambda ph, c: ArtificialViscosity(
+        ph.alpha_delta, ph.c0, ph.h, False, c.viscous_velocity, c.fluid_only)),
+    "delta_density_diffusion": lambda ph, ctx: [
         RenormalisedDensityGradient(corrected=ph.operator != "sph"), DensityDiffusion(ph.delta, ph.c0, ph.h)],
-    "energy": lambda ph, walls: [ThermalEnergy()],
-    "splash_tension_release": lambda ph, walls: [SplashTensionRelease(ph.rho0, ph.c0, ph.h, ph.support)],
-    "surface_tension": lambda ph, walls: surface_tension_terms(ph.sigma, ph.h, walls.present),
-    "shifting": lambda ph, walls: [ParticleShifting(ph.h, ph.dx, ph.shift_cfl * ph.u_ref / ph.c0,
-                                                    walls=walls.present)],
-    "transport_velocity": lambda ph, walls: [
+    # for a gas the Riemann flux carries the energy equation itself
+    "energy": lambda ph, ctx: [] if ctx.riemann and ph.gas else [ThermalEnergy()],
+    "heat_conduction": lambda ph, ctx: [IsothermalWall(), HeatFluxWall(), HeatConduction(ph.h)],
+    "splash_tension_release": lambda ph, ctx: [SplashTensionRelease(ph.rho0, ph.c0, ph.h, ph.support)],
+    "surface_tension": lambda ph, ctx: surface_tension_terms(ph.sigma, ph.h, ctx.walls),
+    "shifting": lambda ph, ctx: [ParticleShifting(ph.h, ph.dx, ph.shift_cfl * ph.u_ref / ph.c0, walls=ctx.walls)],
+    "transport_velocity": lambda ph, ctx: [
         TransportVelocity(5.0 * ph.rho0 * ph.c0 ** 2 if ph.transport_pressure is None else ph.transport_pressure),
         ArtificialStress(), SummationDensity(ph.dx)],
-    "riemann_flux": lambda ph, walls: ([NumberVolume()] if ph.riemann_volume == "number" else []) + [
-        RiemannFlux(ph.pair_solver(), energy=ph.gas, volume=ph.riemann_volume)] + (
-        [RiemannWall(ph.pair_solver(), ph.g, ph.wall_acceleration, ph.gas, ph.riemann_volume)]
-        if walls.present else []),
-    "muscl": lambda ph, walls: [PrimitiveGradients(), RiemannFlux(
-        ph.pair_solver(), Muscl(ph.slope_limiter), energy=ph.gas, name="riemann_flux_muscl",
-        replaces=("riemann_flux",), volume=ph.riemann_volume)] + (
-        [RiemannWall(ph.pair_solver(), ph.g, ph.wall_acceleration, ph.gas, ph.riemann_volume, ph.slope_limiter,
-                     name="riemann_wall_muscl", replaces=("riemann_wall",))] if walls.present else []),
+    "riemann_flux": _riemann_terms,
+    "muscl": lambda ph, ctx: [PrimitiveGradients()],  # the slopes the MUSCL flux reconstructs with
 }
 
 
@@ -151,42 +167,48 @@ def effects_of(scene_effects: Sequence[str], scheme: str, extra: Sequence[str] =
     return out
 
 
-def build_terms(effects: Sequence[str], physics: Physics, has_walls: bool) -> list[Term]:
-    """The ordered term list: set terms (EOS, wall model, effect set terms), then rate terms."""
+def build_terms(effects: Sequence[str], physics: Physics, bodies: Sequence[Body]) -> list[Term]:
+    """The ordered term list: set terms (EOS, wall model, effect set terms), then rate terms; a term
+    whose relation has no destination among `bodies` (the fluid terms of a scene without fluid) is not
+    built."""
+    has_walls = any(b.role == "wall" for b in bodies)
     if physics.slip not in SLIP:
         raise ValueError(f"slip must be one of {SLIP}, got {physics.slip!r}")
     if physics.operator not in OPERATORS:
         raise ValueError(f"operator must be one of {OPERATORS}, got {physics.operator!r}")
     if "muscl" in effects and "riemann_flux" not in effects:
         raise ValueError("effect 'muscl' reconstructs the states of the Riemann flux: enable 'riemann_flux' too")
-    walls = _Walls(has_walls, physics.slip)
+    ctx = Context(has_walls, physics.slip, tuple(effects))
     eos = physics.equation_of_state()
     from_effects: list[Term] = []
     for name in effects:
-        for term in EFFECTS[name](physics, walls):
+        for term in EFFECTS[name](physics, ctx):
             term.effect = name
             from_effects.append(term)
+    # the fluid's own equations, unless an effect discretises them in another form: the Riemann flux
+    # (continuity, pressure force and walls), summation density (the density from the positions)
+    density_summed = any("rho" in t.from_positions for t in from_effects)
     wall_terms: list[Term] = []
-    if has_walls:
+    if has_walls and not ctx.riemann:
         wall_terms.append(WallPressure(eos, physics.g, physics.wall_acceleration,
                                        physics.dx ** len(physics.g) if physics.dx > 0 else None))
-        if any(t.reads and "v_ghost" in t.reads for t in from_effects):
-            wall_terms.append(WallGhostVelocity())
+    if has_walls and any(t.reads and "v_ghost" in t.reads for t in from_effects):
+        wall_terms.append(WallGhostVelocity())
     for t in wall_terms:
         t.effect = "walls"
     if physics.operator != "sph":  # after the wall model: wall densities enter the volumes m / rho
         wall_terms.append(GradientCorrection(physics.operator))
         wall_terms[-1].effect = "corrected_operator"
-    core_sets, core_rates = [EquationOfState(eos)], [Continuity(), PressureForce(physics.operator != "sph")]
+    core_sets = [EquationOfState(eos)]
+    core_rates = ([] if ctx.riemann or density_summed else [Continuity()]) + (
+        [] if ctx.riemann else [PressureForce(physics.operator != "sph")])
     for t in core_sets + core_rates:
         t.effect = "core"
     # a density set term (summation density) runs first: the pressure and the walls follow from it
     densities = [t for t in from_effects if "rho" in t.from_positions]
     sets = [t for t in from_effects if isinstance(t, SetTerm) and t not in densities]
     rates = [t for t in from_effects if not isinstance(t, SetTerm)]
-    terms = densities + core_sets + wall_terms + sets + core_rates + rates
-    replaced = {name for t in terms for name in t.replaces}  # e.g. the Riemann flux replaces continuity
-    terms = [t for t in terms if t.name not in replaced]
+    terms = [t for t in densities + core_sets + wall_terms + sets + core_rates + rates if t.relation.acts_on(bodies)]
     if not getattr(eos, "barotropic", True) and any(isinstance(t, WallPressure) for t in terms):
         raise ValueError(f"the {physics.eos} equation of state has no density rho(p), which the Adami wall "
                          f"pressure needs; use scheme riemann or riemann_first_order (one-sided Riemann walls)")

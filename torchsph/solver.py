@@ -12,6 +12,7 @@ from typing import Callable, Optional, Sequence
 
 import torch
 
+from .bodies import body_links
 from .corrections import LEVELS
 from .diagnostics import SimulationError, check_health, fluid_totals
 from .fields import FIELDS, declared
@@ -19,7 +20,7 @@ from .hooks import Hook
 from .integrators import AdaptiveTimeStep, KickDriftKick
 from .kernels import get_kernel
 from .neighbours import Box, NeighbourList, pairs_from_indices
-from .operators import PairCache, PairRate, pair_sum_matrices, scatter_all, select_contact
+from .operators import PairCache, PairRate, pair_sum_matrices, scatter_all, select_relation
 from .scenes.base import Scene
 from .schemes import Physics, build_terms, check_inputs, effects_of
 from .state import Kind, State
@@ -64,16 +65,17 @@ class Solver:
         if refused:
             raise ValueError(f"scene {scene.name} refuses effect {refused[0]} (of scheme {scheme} or effects=): "
                              f"{scene.unsuited[refused[0]]}")
-        self.terms = build_terms(self.effects, self.physics, scene.has_walls)
+        self.terms = build_terms(self.effects, self.physics, scene.bodies)
         check_inputs(self.terms, self._provided)
-        self.timestep = AdaptiveTimeStep(self.h, self.physics.c0, self.physics.nu, **(cfl or {}))
+        self.timestep = AdaptiveTimeStep(self.h, self.physics.c0, self.physics.nu, **(cfl or {}),
+                                         terms=tuple(t for t in self.terms if hasattr(t, "time_step_limit")))
         self.integrator = KickDriftKick(set_fields=tuple(f for t in self.terms for f in t.from_positions))
         self.box = Box.from_bounds(scene.box_lo, scene.box_hi, scene.periodic, device=self.device, dtype=dtype)
         self.state = self._allocate(scene)
         support = self.kernel.support(self.h)
         self._check_periodic_extent(support * (1.0 + skin))
-        self.neighbours = NeighbourList(support, self.box, skin=skin * support,
-                                        exclude=self.state.kind != Kind.FLUID)
+        self._relate()
+        self.neighbours = NeighbourList(support, self.box, skin=skin * support, links=self._search_links)
         self.timings: dict[str, float] = defaultdict(float)
         self.calls: dict[str, int] = defaultdict(int)
         self.pair_quantities: set[str] = set()
@@ -105,6 +107,22 @@ class Solver:
         written = {n for t in self.terms for n in t.writes}
         return [f for f in FIELDS.values() if f.role in ("rate", "drift") and (f.always or f.name in written)]
 
+    def _relate(self) -> None:
+        """The relations of the step's pair terms, the body links the neighbour search keeps (their
+        union: no pair that no term asks for is searched) and each relation's links."""
+        bodies = self.scene.bodies
+        self.relations = tuple(dict.fromkeys(t.relation for t in self.terms if t.uses_pairs))
+        self.links = body_links(self.relations, bodies)
+        # a relation that holds every searched pair uses the whole list; the others select from it
+        self._selected = {}
+        for relation in self.relations:
+            table, dest = relation.links(bodies), relation.orientation(bodies)
+            if dest is None and torch.equal(table, self.links):
+                continue
+            self._selected[relation] = (table.to(self.device), None if dest is None else dest.to(self.device))
+        everything = bool(self.links.all())
+        self._search_links = None if everything else (self.state.body, self.links.to(self.device))
+
     def replace_term(self, name: str, term) -> object:
         """Put `term` (a Term with the same interface, e.g. surrogates.LearnedTerm) in place of the step's
         term called `name`; returns the term it replaced. The new term must read only fields the step
@@ -121,6 +139,11 @@ class Solver:
             term.effect = old.effect
         self.terms = self.terms[:index] + [term] + self.terms[index + 1:]
         check_inputs(self.terms, self._provided)
+        before = self.links
+        self._relate()  # the new term may ask for other pairs
+        if not torch.equal(before, self.links):
+            self.neighbours.links = self._search_links
+        self._built_for = -1  # select the relations' pairs again
         if self._compiled is not None:
             self._compiled = torch.compile(self._advance, dynamic=True)
         self.state = self.evaluate(self.state)
@@ -147,7 +170,7 @@ class Solver:
             start = declared(name).start
             if name not in fields and start is not None:
                 fields[name] = fields[start].clone()
-        return State(fields, scene.kind.to(self.device))
+        return State(fields, scene.kind.to(self.device), body=scene.body.to(self.device), bodies=scene.bodies)
 
     # ---- one evaluation of all terms ----
     def _timed(self, name: str, fn, *args):
@@ -171,42 +194,64 @@ class Solver:
         self.last_pair_count = i.numel()
         if self._built_for != self.neighbours.n_builds:  # the pair list is fixed between builds
             self._built_for = self.neighbours.n_builds
-            # fluid-wall pair positions (PairCache.contact) and, on CPU, sparse pair-sum matrices
-            self._per_build = (select_contact(state.is_kind(Kind.WALL), i, j),
+            # the pairs of each relation that selects from the list and, on CPU, sparse pair-sum matrices
+            self._per_build = ({rel: self._select(table, dest, state.body, i, j)
+                                for rel, (table, dest) in self._selected.items()},
                                pair_sum_matrices(i, j, self.scene.n, self.dtype)
                                if self.device.type == "cpu" and i.numel() else None)
         return (i, j) + self._per_build
 
-    def _apply_terms(self, state: State, i, j, contact, reducers) -> State:
+    def _select(self, table, dest, body, i, j):
+        """A relation's pairs in the list (operators.select_relation) and, for a two-sided relation on
+        CPU, its own pair-sum matrices."""
+        index, flip = select_relation(table, dest, body, i, j)
+        reducers = pair_sum_matrices(i[index], j[index], self.scene.n, self.dtype) \
+            if flip is None and self.device.type == "cpu" and index.numel() else None
+        return index, flip, reducers
+
+    def _apply_terms(self, state: State, i, j, selected, reducers) -> State:
         """All terms on the candidate pairs (i, j); the pair geometry is gathered here, so under
         torch.compile it fuses with the terms that use it."""
         timed = self._compiled is None
         pairs = self._timed("pair_geometry", pairs_from_indices, state["x"], i, j, self.box, reducers) \
             if timed else pairs_from_indices(state["x"], i, j, self.box, reducers)
-        cache = PairCache(pairs, state, self.kernel, self.h, contact)
+        cache = PairCache(pairs, state, self.kernel, self.h)
+        caches = {None: cache}  # relation -> its pair cache, made when a term first asks for it
+
+        def cache_of(relation):
+            key = relation if relation in selected else None
+            if key not in caches:
+                caches[key] = cache.subset(*selected[key])
+            return caches[key]
+
         rates: dict[str, torch.Tensor] = {}
-        pair_rates: dict[str, list] = {}
+        pair_rates: dict[tuple, list] = {}  # (relation, rate) -> pair rates, scattered on that relation's pairs
         for term in self.terms:
-            args = (state, cache if term.uses_pairs else None)
-            out = self._timed(term.name, term, *args) if timed else term(*args)
+            pc = cache_of(term.relation) if term.uses_pairs else None
+            out = self._timed(term.name, term, state, pc) if timed else term(state, pc)
             if isinstance(term, SetTerm):
                 state = state.replace(fields=out)
-                cache.refresh(state, out)
+                for c in caches.values():
+                    c.refresh(state, out)
             else:
                 for k, v in out.items():
                     if isinstance(v, PairRate):
-                        pair_rates.setdefault(k, []).append(v)
+                        key = term.relation if term.relation in selected else None
+                        pair_rates.setdefault((key, k), []).append(v)
                     else:
                         rates[k] = rates[k] + v if k in rates else v
-        if pair_rates:  # one scatter for all pair contributions of all rates
-            names = list(pair_rates)
-            summed = [(sum(r.to_i for r in pair_rates[k]), sum(r.to_j for r in pair_rates[k])) for k in names]
-            scattered = self._timed("scatter_rates", scatter_all, state.n, pairs, summed) if timed \
-                else scatter_all(state.n, pairs, summed)
+        for key in dict.fromkeys(rel for rel, _ in pair_rates):  # one scatter per relation for all its rates
+            names = [k for rel, k in pair_rates if rel == key]
+            summed = [(sum(r.to_i for r in pair_rates[key, k]), sum(r.to_j for r in pair_rates[key, k]))
+                      for k in names]
+            on = caches[key].pairs
+            scattered = self._timed("scatter_rates", scatter_all, state.n, on, summed) if timed \
+                else scatter_all(state.n, on, summed)
             for k, v in zip(names, scattered):
                 rates[k] = rates[k] + v if k in rates else v
         if timed:
-            self.pair_quantities |= cache.computed
+            for key, c in caches.items():
+                self.pair_quantities |= c.computed if key is None else {f"{key}: {q}" for q in c.computed}
         # every rate the integrator advances with: those every step holds, and those a term writes
         return state.replace(fields={f.name: rates[f.name] if f.name in rates else torch.zeros_like(state[f.of])
                                      for f in self._rate_fields})
@@ -219,6 +264,9 @@ class Solver:
         else:
             for kind in (Kind.FLUID, Kind.WALL):
                 state.is_kind(kind)  # fill the mask cache outside the compiled graphs
+            for f in FIELDS.values():
+                if f.role == "rate" and f.name in state:
+                    state.integrating(f.of, f.integrated_by)
             # dt goes in as a tensor: a Python float carried across the graph break came out wrong
             # in the resumed graph (torch 2.13, seen as a wrong final kick)
             dt_t = torch.tensor(dt, dtype=self.dtype, device=self.device)
@@ -316,8 +364,9 @@ class Solver:
                                  f"spacing or dtype?)")
         if not torch.equal(saved["kind"].to(self.state.kind.device), self.state.kind):
             raise ValueError("the checkpoint's particle kinds differ from this scene's (different scene?)")
-        self.state = State({k: v.to(self.device) for k, v in fields.items()}, self.state.kind,
-                           time=float(saved["time"]), step=int(saved["step"]), dt=float(saved["dt"]))
+        self.state = State({k: v.to(self.device) for k, v in fields.items()}, self.state.kind, body=self.state.body,
+                           bodies=self.state.bodies, time=float(saved["time"]), step=int(saved["step"]),
+                           dt=float(saved["dt"]))
         if saved["neighbour_positions"] is not None:
             self.neighbours.restore(saved["neighbour_positions"].to(self.device))
         self._resume_next_frame = saved["next_frame"]

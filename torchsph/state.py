@@ -1,4 +1,4 @@
-"""The particle state: a small set of named tensors plus a kind per particle.
+"""The particle state: a small set of named tensors plus a body and a kind per particle.
 
 Shapes: positions and vectors (N, d), scalars (N,), tensors (N, d, d). Which fields exist is
 decided by the step (the union of what its terms read and write), never by the state itself.
@@ -8,6 +8,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from enum import IntEnum
 
+import torch
 from torch import Tensor
 
 
@@ -18,17 +19,20 @@ class Kind(IntEnum):
     WALL = 1  # fixed wall
     MOVING_WALL = 2
     RIGID = 3
+    SOLID = 4  # a deformable or static solid body (beyond LagrangeBench's codes 0-3)
 
 
 @dataclass
 class State:
-    """Particle fields (name -> tensor), the kind of each particle, time and step count.
+    """Particle fields (name -> tensor), the kind and body of each particle, time and step count.
 
     Fields are replaced, not modified in place, so a step stays differentiable.
     """
 
     fields: dict[str, Tensor]
-    kind: Tensor  # (N,) int64, values of Kind
+    kind: Tensor  # (N,) int64, values of Kind (what each particle's body role exports as)
+    body: Tensor | None = None  # (N,) int64, index into `bodies`
+    bodies: tuple = ()  # bodies.Body of the scene
     time: float = 0.0
     step: int = 0
     dt: float = 0.0  # last time step taken (the adaptive controller's memory)
@@ -55,13 +59,46 @@ class State:
             self._masks[kind] = self.kind == kind
         return self._masks[kind]
 
+    def integrating(self, name: str, kinds) -> Tensor:
+        """(N,) bool: the particles that integrate field `name`: those of `kinds` (the field's
+        registration) whose body does not hold the field fixed (bodies.Body.fixed). Cached like is_kind."""
+        key = ("integrates", name, tuple(kinds))
+        if key not in self._masks:
+            mask = self.is_kind(kinds[0])
+            for kind in kinds[1:]:
+                mask = mask | self.is_kind(kind)
+            fixed = [index for index, b in enumerate(self.bodies) if name in b.fixed]
+            if fixed:
+                mask = mask & ~torch.isin(self.body, torch.tensor(fixed, device=self.body.device))
+            self._masks[key] = mask
+        return self._masks[key]
+
+    def of_bodies(self, chosen: Tensor) -> Tensor:
+        """(N,) bool: the particles of the bodies marked in `chosen` ((B,) bool). Cached like is_kind."""
+        key = ("bodies", tuple(bool(c) for c in chosen))
+        if key not in self._masks:
+            self._masks[key] = chosen.to(self.body.device)[self.body]
+        return self._masks[key]
+
+    def material(self, name: str) -> Tensor:
+        """(N,) float: each particle's body's material constant `name` (0 where its body has none),
+        in the dtype of the positions. Cached like is_kind."""
+        key = ("material", name)
+        if key not in self._masks:
+            values = [float(b.material.get(name) or 0.0) for b in self.bodies]
+            x = self.fields["x"]
+            self._masks[key] = torch.tensor(values, dtype=x.dtype, device=x.device)[self.body]
+        return self._masks[key]
+
     def replace(self, **updates) -> "State":
         """A new State sharing unchanged tensors; `fields=` entries merge into the field dict."""
         new_fields = dict(self.fields)
         new_fields.update(updates.pop("fields", {}))
         kind = updates.pop("kind", self.kind)
-        out = State(fields=new_fields, kind=kind, time=self.time, step=self.step, dt=self.dt,
-                    _masks=self._masks if kind is self.kind else {})
+        body = updates.pop("body", self.body)
+        same = kind is self.kind and body is self.body
+        out = State(fields=new_fields, kind=kind, body=body, bodies=updates.pop("bodies", self.bodies),
+                    time=self.time, step=self.step, dt=self.dt, _masks=self._masks if same else {})
         for key, value in updates.items():
             setattr(out, key, value)
         return out

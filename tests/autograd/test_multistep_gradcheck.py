@@ -99,8 +99,7 @@ class Run:
         with torch.no_grad():
             solver, states = self.states(self.x0, self.v0, self.value)
         assert solver.neighbours.n_builds == self.steps + 1
-        exclude = states[0].kind != Kind.FLUID
-        first, last = (find_pairs(s["x"], solver.neighbours.radius, solver.box, exclude)
+        first, last = (find_pairs(s["x"], solver.neighbours.radius, solver.box, solver.neighbours.links)
                        for s in (states[0], states[-1]))
         changed = set(zip(first.i.tolist(), first.j.tolist())) ^ set(zip(last.i.tolist(), last.j.tolist()))
         assert len(changed) > 0, "the pair list did not change within the steps"

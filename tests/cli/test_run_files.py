@@ -49,6 +49,25 @@ def test_trajectory_layout(default_run):
         assert 0.2 * 1000 * 9.81 * 2 < f["pressure"][0, fluid].max() < 1.2 * 1000 * 9.81 * 2
 
 
+def test_a_heat_run_writes_its_temperatures_bodies_and_materials(tmp_path):
+    """A scene without fluid (two slabs in contact) runs from the command line; the files hold the
+    temperature, each particle's body and the materials, and the summary reports the heat kept."""
+    from clirun import torchsph
+    out = tmp_path / "heat"
+    proc = torchsph("scene=heat_slabs", "scene.dx=0.004", f"output.dir={out}", check=0)
+    assert "heat change" in proc.stdout and "(0 fluid)" in proc.stdout
+    with h5py.File(out / "trajectory.h5", "r") as f:
+        assert f["temperature"].shape == (51, 50) and f["temperature"].attrs["units"] == "K"
+        assert f["body"][:].tolist() == [0] * 25 + [1] * 25 and f["conductivity"][:].max() == 4.0
+        assert json.loads(f.attrs["bodies"]) == [{"name": "hot", "role": "solid"}, {"name": "cold", "role": "solid"}]
+        assert f["temperature"][0, 0] == 350.0 and 300.0 < f["temperature"][-1, 25] < 350.0  # heat has flowed
+    mesh = pv.read(sorted((out / "paraview").glob("*.vtp"))[-1])
+    assert "temperature" in mesh.point_data and "body" in mesh.point_data
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["mass_drift"] is None and abs(summary["heat_change"]) < 1e-6  # float32 round-off
+    assert (out / "snapshot.png").is_file()
+
+
 def test_paraview_series_matches_hdf5(default_run):
     out, _ = default_run
     reader = pv.get_reader(str(out / "paraview" / "frames.pvd"))

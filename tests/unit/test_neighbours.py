@@ -114,20 +114,32 @@ def test_periodic_pairs_across_boundary_and_unwrapped_positions():
 
 
 @pytest.mark.parametrize("d,periodic", [(2, (False, False)), (3, (True, False, True)), (1, (True,))])
-def test_exclude(d, periodic):
+def test_links_keep_only_pairs_of_linked_groups(d, periodic):
     gen = torch.Generator().manual_seed(42)
     box = Box.from_bounds([0.0] * d, [1.0] * d, periodic, dtype=F64)
     x = random_points(600, d, [0.0] * d, [1.0] * d, periodic, gen, outside=0.05)
-    ex = torch.rand(600, generator=gen) < 0.4
+    group = torch.randint(0, 3, (600,), generator=gen)
+    # group 0 with everything, 1 with 2 but not with itself, 2 not with itself
+    table = torch.tensor([[True, True, True], [True, False, True], [True, True, False]])
     radius = {1: 0.02, 2: 0.08, 3: 0.15}[d]
-    a = find_pairs(x, radius, box, exclude=ex)
-    b = brute_force_pairs(x, radius, box, exclude=ex)
+    a = find_pairs(x, radius, box, links=(group, table))
+    b = brute_force_pairs(x, radius, box, links=(group, table))
     assert_same(a, b)
-    assert not bool((ex[a.i] & ex[a.j]).any())
+    assert bool(table[group[a.i], group[a.j]].all())
     full = find_pairs(x, radius, box)
     assert full.count > a.count > 0
-    # pairs with exactly one excluded particle are kept
-    assert bool((ex[a.i] ^ ex[a.j]).any())
+    kept = table[group[full.i], group[full.j]]
+    assert a.count == int(kept.sum())  # every pair of linked groups is kept
+    assert bool(((group[a.i] == 1) & (group[a.j] == 2) | (group[a.i] == 2) & (group[a.j] == 1)).any())
+
+
+def test_links_are_checked():
+    box = Box.from_bounds([0.0, 0.0], [1.0, 1.0], dtype=F64)
+    x = torch.rand(10, 2, dtype=F64)
+    with pytest.raises(ValueError, match="group index must have shape"):
+        find_pairs(x, 0.3, box, links=(torch.zeros(9, dtype=torch.long), torch.ones(1, 1, dtype=torch.bool)))
+    with pytest.raises(ValueError, match="symmetric"):
+        find_pairs(x, 0.3, box, links=(torch.zeros(10, dtype=torch.long), torch.tensor([[True, True], [False, True]])))
 
 
 def test_empty_and_tiny_inputs():
@@ -145,9 +157,9 @@ def test_empty_and_tiny_inputs():
     x = torch.tensor([[0.25, 0.5], [0.75, 0.5]], dtype=F64)
     assert find_pairs(x, 0.5, box).count == 0
     assert find_pairs(x, math.nextafter(0.5, 1.0), box).count == 1
-    # exclude removing everything
+    # links removing everything
     x = torch.rand(50, 2, dtype=F64, generator=torch.Generator().manual_seed(0))
-    p = find_pairs(x, 0.3, box, exclude=torch.ones(50, dtype=torch.bool))
+    p = find_pairs(x, 0.3, box, links=(torch.zeros(50, dtype=torch.long), torch.zeros(1, 1, dtype=torch.bool)))
     assert p.count == 0
 
 
@@ -245,10 +257,10 @@ def test_neighbour_list_skin(periodic):
     nl.invalidate()
     nl.pairs(y)
     assert nl.n_builds == 3
-    # changing the particle count or the exclude mask rebuilds
+    # changing the particle count or the links rebuilds
     nl.pairs(y[:-1])
     assert nl.n_builds == 4
-    nl.exclude = torch.zeros(699, dtype=torch.bool)
+    nl.links = (torch.zeros(699, dtype=torch.long), torch.ones(1, 1, dtype=torch.bool))
     nl.pairs(y[:-1])
     assert nl.n_builds == 5
 
@@ -256,14 +268,15 @@ def test_neighbour_list_skin(periodic):
 def test_neighbour_list_zero_skin_matches_find_pairs():
     gen = torch.Generator().manual_seed(8)
     box = Box.from_bounds([0.0] * 3, [1.0] * 3, [True, False, False], dtype=F64)
-    ex = torch.rand(500, generator=gen) < 0.3
-    nl = NeighbourList(0.15, box, exclude=ex)
+    ex = (torch.rand(500, generator=gen) < 0.3).long()
+    ex = (ex, torch.tensor([[True, True], [True, False]]))  # no pairs within group 1
+    nl = NeighbourList(0.15, box, links=ex)
     x = torch.rand(500, 3, generator=gen, dtype=F64)
-    assert_same(nl.pairs(x), find_pairs(x, 0.15, box, exclude=ex))
+    assert_same(nl.pairs(x), find_pairs(x, 0.15, box, links=ex))
     nl.pairs(x)
     assert nl.n_builds == 1  # unchanged positions: no rebuild even with zero skin
     x2 = x + 1e-9
-    assert_same(nl.pairs(x2), find_pairs(x2, 0.15, box, exclude=ex))
+    assert_same(nl.pairs(x2), find_pairs(x2, 0.15, box, links=ex))
     assert nl.n_builds == 2
 
 

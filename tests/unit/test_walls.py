@@ -4,11 +4,13 @@ import torch
 
 from torchsph.kernels import get_kernel
 from torchsph.neighbours import Box, find_pairs
-from torchsph.operators import PairCache, select_contact
+from torchsph.bodies import FLUID, FLUID_RELATION, WALL
+from torchsph.operators import PairCache
 from torchsph.eos import Tait
 from torchsph.scenes import make_scene
 from torchsph.state import Kind, State
 from torchsph.terms import WallGhostVelocity, WallPressure
+from torchsph.terms.walls import WALL_FROM_FLUID
 
 G, RHO0 = 9.81, 1000.0
 
@@ -19,18 +21,17 @@ def _tank_state(dx=0.05, depth=1.0):
     z = x[:, -1]
     p = RHO0 * G * (depth - z)  # exact hydrostatic field, continued into the wall
     fields = dict(scene.fields, p=torch.where(scene.kind == Kind.FLUID, p, torch.zeros_like(p)))
-    state = State(fields, scene.kind)
+    state = State(fields, scene.kind, body=scene.body, bodies=scene.bodies)
     kern = get_kernel("wendland", 2)
     h = 1.5 * dx
     box = Box.from_bounds(scene.box_lo, scene.box_hi, dtype=x.dtype)
-    pairs = find_pairs(x, kern.support(h), box, exclude=scene.kind != Kind.FLUID)
-    contact = select_contact(scene.kind == Kind.WALL, pairs.i, pairs.j)
-    return state, PairCache(pairs, state, kern, h, contact), p, scene
+    pairs = find_pairs(x, kern.support(h), box, links=(scene.body, FLUID_RELATION.links(scene.bodies)))
+    return state, PairCache(pairs, state, kern, h), p, scene
 
 
 def test_wall_pressure_extrapolates_hydrostatics_into_the_floor():
     state, cache, p_exact, scene = _tank_state()
-    out = WallPressure(Tait(RHO0, 31.3), [0.0, -G])(state, cache)
+    out = WallPressure(Tait(RHO0, 31.3), [0.0, -G])(state, cache.of(WALL_FROM_FLUID))
     x = state["x"]
     # floor particles under the middle of the tank, away from the corners, that see fluid
     floor = (scene.kind == Kind.WALL) & (x[:, 1] < 0) & (x[:, 0] > 0.2) & (x[:, 0] < 0.8) & (x[:, 1] > -0.1)
@@ -42,7 +43,7 @@ def test_wall_pressure_extrapolates_hydrostatics_into_the_floor():
 
 def test_wall_moving_with_gravity_sees_no_hydrostatic_term():
     state, cache, _, scene = _tank_state()
-    free_fall = WallPressure(Tait(RHO0, 31.3), [0.0, -G], wall_acceleration=[0.0, -G])(state, cache)
+    free_fall = WallPressure(Tait(RHO0, 31.3), [0.0, -G], wall_acceleration=[0.0, -G])(state, cache.of(WALL_FROM_FLUID))
     floor = (scene.kind == Kind.WALL) & (state["x"][:, 1] < 0) & (state["x"][:, 1] > -0.1) \
         & (state["x"][:, 0] > 0.2) & (state["x"][:, 0] < 0.8)
     # (g - a_w) = 0: the wall pressure is the kernel average of the fluid pressure, below the exact one
@@ -56,7 +57,7 @@ def test_ghost_velocity_mirrors_the_fluid_for_no_slip():
     v[scene.kind == Kind.FLUID, 0] = 1.0  # uniform shear-free slip velocity along the floor
     state = state.replace(fields={"v": v})
     cache.refresh(state, ["v"])
-    out = WallGhostVelocity()(state, cache)["v_ghost"]
+    out = WallGhostVelocity()(state, cache.of(WALL_FROM_FLUID))["v_ghost"]
     seen = (scene.kind == Kind.WALL) & (state["x"][:, 1] < 0) & (state["x"][:, 1] > -0.1) \
         & (state["x"][:, 0] > 0.2) & (state["x"][:, 0] < 0.8)
     # v_ghost = 2 v_w - v~ = -1 for a fixed wall under fluid moving at +1
@@ -90,12 +91,12 @@ def _splash_under_a_roof(release: bool, rho_splash: float = 700.0):
     dx, size = 0.05, [0.5, 0.5]
     walls = tank_walls(size, dx, 3, open_top=False, dtype=torch.float64)
     x = torch.cat([torch.tensor([[0.2625, size[1] - 2.5 * dx]], dtype=torch.float64), walls])
-    kind = torch.tensor([int(Kind.FLUID)] + [int(Kind.WALL)] * len(walls))
+    body = torch.tensor([0] + [1] * len(walls))
     rho = torch.full((len(x),), RHO0, dtype=torch.float64)
     rho[0] = rho_splash
     v = torch.zeros_like(x)
     v[0, 1] = 2.0
-    scene = Scene(name="splash", dx=dx, kind=kind,
+    scene = Scene(name="splash", dx=dx, body=body, bodies=(FLUID, WALL),
                   fields={"x": x, "v": v, "rho": rho, "m": torch.full_like(rho, RHO0 * dx ** 2),
                           "wall_normal": wall_normals(x, [0.0, 0.0], size)},
                   box_lo=[-0.2, -0.2], box_hi=[0.7, 0.7], periodic=[False, False],

@@ -4,6 +4,7 @@ Layout of a file (N particles, T frames):
     time           (T,)          float64   units "s"
     particle_type  (N,)          int32     units "1"
     mass           (N,)          float64   units "kg"
+    <static>       (N,)          as given  units as given (constants of the scene: the body index, ...)
     <field>        (T, N, *shape) dtype    units as given
 File attributes: `units` (JSON dataset -> unit), `particle_type_names` (JSON code -> name, when given)
 and the caller's `attrs`.
@@ -43,12 +44,15 @@ class TrajectoryWriter:
         one frame per chunk.
     attrs: file attributes (strings, numbers, arrays; a dict is stored as a JSON string).
     particle_type_names: code -> name, stored as the JSON file attribute `particle_type_names`.
+    static: more per-particle constants, name -> ((N,) array, units), written once (attribute
+        `static` = 1 on the dataset).
     dtype: the dtype of every field dataset (`time` is always float64).
     """
 
     def __init__(self, path, particle_type, mass, fields: dict[str, tuple[tuple[int, ...], str]],
                  attrs: dict[str, object] | None = None,
-                 particle_type_names: dict[int, str] | None = None, dtype=np.float32):
+                 particle_type_names: dict[int, str] | None = None, dtype=np.float32,
+                 static: dict[str, tuple[object, str]] | None = None):
         self.path = Path(path)
         ptype = _to_numpy(particle_type)
         mass = _to_numpy(mass)
@@ -61,6 +65,15 @@ class TrajectoryWriter:
             raise ValueError(f"mass must have shape ({n},) like particle_type, got {mass.shape}")
         self._shapes: dict[str, tuple[int, ...]] = {}
         units = {"time": "s", "particle_type": "1", "mass": "kg"}
+        self._static = {}
+        for name, (values, unit) in (static or {}).items():
+            values = _to_numpy(values)
+            if name in _RESERVED_FIELDS or name in fields:
+                raise ValueError(f"static name {name!r} is reserved or a field")
+            if values.shape != (n,):
+                raise ValueError(f"static {name!r} must have shape ({n},), got {values.shape}")
+            self._static[name] = values
+            units[name] = str(unit)
         for name, (shape, unit) in fields.items():
             if name in _RESERVED_FIELDS:
                 raise ValueError(f"field name {name!r} is reserved")
@@ -103,6 +116,8 @@ class TrajectoryWriter:
                 {str(int(k)): str(v) for k, v in particle_type_names.items()})
         f.create_dataset("particle_type", data=ptype.astype(np.int32))
         f.create_dataset("mass", data=mass.astype(np.float64))
+        for name, values in self._static.items():
+            f.create_dataset(name, data=values).attrs["static"] = 1
         # time chunks hold many frames: one 8-byte value per chunk would bloat the file
         f.create_dataset("time", shape=(0,), maxshape=(None,), chunks=(1024,), dtype=np.float64)
         for name, shape in self._shapes.items():
@@ -164,14 +179,15 @@ class TrajectoryWriter:
 def read_trajectory(path) -> dict:
     """Read a whole trajectory file into numpy arrays.
 
-    Returns {"time": (T,), "particle_type": (N,), "mass": (N,), <field>: (T, N, *shape) for every
-    field, "attrs": {name: value} of the file attributes (JSON attributes left as strings)}.
+    Returns {"time": (T,), "particle_type": (N,), "mass": (N,), <static>: (N,) for every static
+    dataset, <field>: (T, N, *shape) for every field, "attrs": {name: value} of the file attributes (JSON attributes left as strings)}.
     Rows past len(time) (a frame cut short by a crash) are dropped.
     """
     out: dict = {}
     with h5py.File(path, "r") as f:
         n_frames = f["time"].shape[0]
         for name, ds in f.items():
-            out[name] = ds[:n_frames] if name not in ("particle_type", "mass") else ds[()]
+            static = name in ("particle_type", "mass") or ds.attrs.get("static", 0) == 1
+            out[name] = ds[()] if static else ds[:n_frames]
         out["attrs"] = {k: v.decode() if isinstance(v, bytes) else v for k, v in f.attrs.items()}
     return out

@@ -7,7 +7,7 @@ from typing import Sequence
 import torch
 from torch import Tensor
 
-from ..state import Kind
+from ..bodies import Body
 
 
 @dataclass
@@ -15,7 +15,9 @@ class Scene:
     """A named initial condition.
 
     fields: initial particle fields, at least x (N, d), v (N, d), rho (N,), m (N,).
-    kind:   (N,) particle kinds (state.Kind).
+    body:   (N,) the index of each particle's body in `bodies`.
+    bodies: the scene's bodies (bodies.Body: name, role, material); the particle kinds (`kind`, the
+            LagrangeBench codes) follow from their roles.
     box_lo, box_hi, periodic: the domain; particles leaving it on a non-periodic axis are an error.
     effects: physical effects the scene needs (the scheme adds numerical ones).
     physics: rho0, c0, g, nu, slip ... passed to schemes.Physics (h is set by the solver).
@@ -23,12 +25,15 @@ class Scene:
     probes:  named points (like an experiment's sensors) where a run records fields every frame.
     unsuited: effects the scene refuses, each with the reason (the solver stops with it).
     hooks:   what the scene adds to a run's loop: factories scene -> hooks.Hook (the dam break's surge front).
+    snapshot: the field the end-of-run snapshot.png colours, and the roles of the bodies it colours
+             (the others are drawn grey).
     """
 
     name: str
     dx: float
     fields: dict[str, Tensor]
-    kind: Tensor
+    body: Tensor
+    bodies: tuple[Body, ...]
     box_lo: Sequence[float]
     box_hi: Sequence[float]
     periodic: Sequence[bool]
@@ -39,6 +44,7 @@ class Scene:
     probes: dict[str, list[float]] = field(default_factory=dict)
     unsuited: dict[str, str] = field(default_factory=dict)
     hooks: tuple = ()
+    snapshot: tuple[str, tuple[str, ...]] = ("p", ("fluid",))
 
     @property
     def dim(self) -> int:
@@ -46,21 +52,20 @@ class Scene:
 
     @property
     def n(self) -> int:
-        return self.kind.shape[0]
+        return self.body.shape[0]
+
+    @property
+    def kind(self) -> Tensor:
+        """(N,) the particle_type code of each particle's body (state.Kind)."""
+        codes = torch.tensor([int(b.kind) for b in self.bodies], dtype=torch.long, device=self.body.device)
+        return codes[self.body]
 
     @property
     def has_walls(self) -> bool:
-        return bool((self.kind == Kind.WALL).any())
+        return any(b.role == "wall" for b in self.bodies)
 
 
 # what a free surface refuses: nothing outside it balances the background pressure of the transport step
 FREE_SURFACE = {"transport_velocity": "the transport-velocity formulation is for confined flows (periodic boxes, "
                 "walls); at a free surface nothing balances its background pressure p_b and the surface "
                 "particles are pushed out; use scheme=delta_sph or delta_plus_sph"}
-
-
-def assemble(parts: Sequence[tuple[Tensor, Kind]]) -> tuple[Tensor, Tensor]:
-    """Concatenate position blocks with their kinds -> (x (N, d), kind (N,))."""
-    x = torch.cat([p for p, _ in parts])
-    kind = torch.cat([torch.full((p.shape[0],), int(k), dtype=torch.long, device=p.device) for p, k in parts])
-    return x, kind

@@ -7,7 +7,7 @@ import math
 
 import torch
 
-from ..state import Kind
+from ..bodies import FLUID
 from .base import Scene
 from .geometry import lattice
 
@@ -62,7 +62,7 @@ def droplet(dx: float = 0.025, length: float = 1.0, radius: float = 0.25, sigma:
     return Scene(
         name="droplet", dx=dx,
         fields={"x": x, "v": torch.zeros_like(x), "rho": rho, "m": rho * dx ** 2, "colour": colour},
-        kind=torch.full((x.shape[0],), int(Kind.FLUID), dtype=torch.long, device=x.device),
+        body=torch.zeros(x.shape[0], dtype=torch.long, device=x.device), bodies=(FLUID,),
         box_lo=[0.0, 0.0], box_hi=[length, length], periodic=[True, True],
         effects=("viscosity", "surface_tension"),
         physics={"rho0": rho0, "c0": c0, "g": [0.0, 0.0], "nu": nu, "sigma": sigma,

@@ -7,7 +7,7 @@ import math
 import torch
 
 from ..eos import Tait
-from ..state import Kind
+from ..bodies import FLUID, WALL, Body, assemble
 from .base import Scene
 from .geometry import lattice, tank_walls, wall_normals
 from .relax import relaxed_lattice
@@ -62,7 +62,7 @@ def taylor_green(dx: float = 0.02, re: float = 100.0, length: float = 1.0, speed
     return Scene(
         name="taylor_green", dx=dx,
         fields={"x": x, "v": v, "rho": rho, "m": rho * dx ** 2},
-        kind=torch.full((x.shape[0],), int(Kind.FLUID), dtype=torch.long, device=x.device),
+        body=torch.zeros(x.shape[0], dtype=torch.long, device=x.device), bodies=(FLUID,),
         box_lo=[0.0, 0.0], box_hi=[length, length], periodic=[True, True],
         effects=("viscosity",),
         physics={"rho0": rho0, "c0": c0, "g": [0.0, 0.0], "nu": nu, "background_pressure": background},
@@ -90,16 +90,14 @@ def poiseuille(dx: float = 5e-5, width: float = 1e-3, length: float | None = Non
     fluid = lattice([0.0, 0.0], [length, width], dx, dtype, device)
     walls = torch.cat([lattice([0.0, -pad], [length, 0.0], dx, dtype, device),
                        lattice([0.0, width], [length, width + pad], dx, dtype, device)])
-    x = torch.cat([fluid, walls])
-    kind = torch.cat([torch.full((fluid.shape[0],), int(Kind.FLUID), dtype=torch.long, device=x.device),
-                      torch.full((walls.shape[0],), int(Kind.WALL), dtype=torch.long, device=x.device)])
+    x, body, bodies = assemble([(fluid, FLUID), (walls, WALL)])
     rho = torch.full_like(x[:, 0], rho0)
     t_ref = width ** 2 / nu
     return Scene(
         name="poiseuille", dx=dx,
         fields={"x": x, "v": torch.zeros_like(x), "rho": rho, "m": rho * dx ** 2,
                 "wall_normal": wall_normals(x, [-math.inf, 0.0], [math.inf, width])},
-        kind=kind,
+        body=body, bodies=bodies,
         box_lo=[0.0, -pad - dx], box_hi=[length, width + pad + dx], periodic=[True, False],
         effects=("gravity", "viscosity"),
         physics={"rho0": rho0, "c0": c0, "g": [force, 0.0], "nu": nu, "slip": "no_slip"},
@@ -126,18 +124,15 @@ def couette(dx: float = 5e-5, width: float = 1e-3, length: float | None = None, 
     fluid = lattice([0.0, 0.0], [length, width], dx, dtype, device)
     lower = lattice([0.0, -pad], [length, 0.0], dx, dtype, device)
     upper = lattice([0.0, width], [length, width + pad], dx, dtype, device)
-    x = torch.cat([fluid, lower, upper])
-    kind = torch.cat([torch.full((fluid.shape[0],), int(Kind.FLUID), dtype=torch.long, device=x.device),
-                      torch.full((lower.shape[0] + upper.shape[0],), int(Kind.WALL), dtype=torch.long,
-                                 device=x.device)])
+    x, body, bodies = assemble([(fluid, FLUID), (lower, WALL), (upper, Body("plate", "wall"))])
     v = torch.zeros_like(x)
-    v[fluid.shape[0] + lower.shape[0]:, 0] = speed  # the upper plate
+    v[body == 2, 0] = speed  # the upper plate
     rho = torch.full_like(x[:, 0], rho0)
     t_ref = width ** 2 / nu
     return Scene(
         name="couette", dx=dx,
         fields={"x": x, "v": v, "rho": rho, "m": rho * dx ** 2, "wall_normal": wall_normals(x, [-math.inf, 0.0], [math.inf, width])},
-        kind=kind,
+        body=body, bodies=bodies,
         box_lo=[0.0, -pad - dx], box_hi=[length, width + pad + dx], periodic=[True, False],
         effects=("viscosity",),
         physics={"rho0": rho0, "c0": c0, "g": [0.0, 0.0], "nu": nu, "slip": "no_slip"},
@@ -164,11 +159,11 @@ def lid_driven_cavity(dx: float = 0.02, length: float = 1.0, speed: float = 1.0,
     nu = speed * length / re
     fluid = lattice([0.0, 0.0], [length, length], dx, dtype, device)
     walls = tank_walls([length, length], dx, wall_layers, open_top=False, dtype=dtype, device=device)
-    x = torch.cat([fluid, walls])
-    kind = torch.cat([torch.full((fluid.shape[0],), int(Kind.FLUID), dtype=torch.long, device=x.device),
-                      torch.full((walls.shape[0],), int(Kind.WALL), dtype=torch.long, device=x.device)])
+    x, body, bodies = assemble([(fluid, FLUID), (walls, WALL)])
+    lid = (body == 1) & (x[:, 1] > length)
+    body, bodies = torch.where(lid, 2, body), bodies + (Body("lid", "wall"),)
     v = torch.zeros_like(x)
-    v[:, 0] = torch.where((kind == Kind.WALL) & (x[:, 1] > length), speed, 0.0)  # the lid
+    v[:, 0] = torch.where(lid, speed, 0.0)
     rho = torch.full_like(x[:, 0], rho0)
     pad = wall_layers * dx
     t_ref = length / speed
@@ -177,7 +172,7 @@ def lid_driven_cavity(dx: float = 0.02, length: float = 1.0, speed: float = 1.0,
         name="lid_driven_cavity", dx=dx,
         fields={"x": x, "v": v, "rho": rho, "m": rho * dx ** 2,
                 "wall_normal": wall_normals(x, [0.0, 0.0], [length, length])},
-        kind=kind,
+        body=body, bodies=bodies,
         box_lo=[-pad - dx, -pad - dx], box_hi=[length + pad + dx, length + pad + dx], periodic=[False, False],
         effects=("viscosity",),
         physics={"rho0": rho0, "c0": c0, "g": [0.0, 0.0], "nu": nu, "slip": "no_slip",

@@ -11,9 +11,9 @@ from functools import partial
 import torch
 
 from ..eos import Tait
-from ..state import Kind
+from ..bodies import FLUID, WALL, assemble
 from ..hooks import SurgeFront
-from .base import FREE_SURFACE, Scene, assemble
+from .base import FREE_SURFACE, Scene
 from .geometry import lattice, tank_walls, wall_normals
 
 
@@ -28,8 +28,8 @@ def _fluid_in_tank(name, dim, dx, fluid_size, tank_size, depth, rho0, c0, g, wal
         raise ValueError(f"scene {name}: particle spacing dx must be positive, got {dx}")
     fluid = lattice([0.0] * dim, fluid_size, dx, dtype, device)
     walls = tank_walls(tank_size, dx, wall_layers, open_top=open_top, dtype=dtype, device=device)
-    x, kind = assemble([(fluid, Kind.FLUID), (walls, Kind.WALL)])
-    is_fluid = kind == Kind.FLUID
+    x, body, bodies = assemble([(fluid, FLUID), (walls, WALL)])
+    is_fluid = body == 0
     rho = torch.where(is_fluid, _hydrostatic_density(x[:, -1], depth, rho0, c0, g),
                       torch.full_like(x[:, 0], rho0))
     pad = (wall_layers + 1) * dx
@@ -38,7 +38,7 @@ def _fluid_in_tank(name, dim, dx, fluid_size, tank_size, depth, rho0, c0, g, wal
     return Scene(
         name=name, dx=dx,
         fields={"x": x, "v": torch.zeros_like(x), "rho": rho, "m": rho * dx ** dim, "wall_normal": normal},
-        kind=kind,
+        body=body, bodies=bodies,
         box_lo=[-pad] * dim, box_hi=[s + pad for s in tank_size], periodic=[False] * dim,
         effects=("gravity", "splash_tension_release"),  # a free surface throws splashes
         physics={"rho0": rho0, "c0": c0, "g": gravity},
@@ -118,15 +118,15 @@ def jet_impact(dx: float = 0.01, speed: float = 20.0, width: float = 0.1, length
     jet = lattice([-length, -0.5 * width], [0.0, 0.5 * width], dx, dtype, device)
     face = gap
     wall = lattice([face, -half_height], [face + wall_layers * dx, half_height], dx, dtype, device)
-    x, kind = assemble([(jet, Kind.FLUID), (wall, Kind.WALL)])
-    fluid = (kind == Kind.FLUID).unsqueeze(-1)
+    x, body, bodies = assemble([(jet, FLUID), (wall, WALL)])
+    fluid = (body == 0).unsqueeze(-1)
     v = torch.where(fluid, torch.tensor([speed, 0.0], dtype=dtype, device=x.device), torch.zeros_like(x))
     rho = torch.full_like(x[:, 0], rho0)
     normal = wall_normals(x, [-math.inf, -math.inf], [face, math.inf])
     t_ref = length / speed
     return Scene(
         name="jet_impact", dx=dx, fields={"x": x, "v": v, "rho": rho, "m": rho * dx ** 2, "wall_normal": normal},
-        kind=kind,
+        body=body, bodies=bodies,
         box_lo=[-length - 0.5, -half_height - 0.5], box_hi=[face + wall_layers * dx, half_height + 0.5],
         periodic=[False, False], effects=("splash_tension_release",),
         physics={"rho0": rho0, "c0": c0, "g": [0.0, 0.0]},

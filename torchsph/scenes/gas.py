@@ -7,8 +7,8 @@ import torch
 
 from .. import riemann
 from ..eos import IdealGas
-from ..state import Kind
-from .base import Scene, assemble
+from ..bodies import FLUID, WALL, assemble
+from .base import Scene
 from .geometry import lattice, wall_normals
 
 
@@ -41,7 +41,7 @@ def sod_shock_tube(dx: float = 1.0 / 800, length: float = 1.0, diaphragm: float 
     pad = wall_layers * dx
     left_wall = lattice([-pad], [0.0], dx, dtype, device)
     right_wall = lattice([length], [length + pad], dx, dtype, device)
-    x, kind = assemble([(gas, Kind.FLUID), (left_wall, Kind.WALL), (right_wall, Kind.WALL)])
+    x, body, bodies = assemble([(gas, FLUID), (left_wall, WALL), (right_wall, WALL)])
     left = x[:, 0] < diaphragm
     ones = torch.ones_like(x[:, 0])
     rho = torch.where(left, rho_left * ones, rho_right * ones)
@@ -57,7 +57,7 @@ def sod_shock_tube(dx: float = 1.0 / 800, length: float = 1.0, diaphragm: float 
         name="sod_shock_tube", dx=dx,
         fields={"x": x, "v": torch.zeros_like(x), "rho": rho, "m": rho * dx, "e": eos.energy(rho, p),
                 "wall_normal": wall_normals(x, [0.0], [length])},
-        kind=kind,
+        body=body, bodies=bodies,
         box_lo=[-pad - dx], box_hi=[length + pad + dx], periodic=[False],
         effects=("energy",),
         # pair volumes from the number density: they follow the particle spacing through the shock

@@ -9,7 +9,7 @@ from typing import Sequence
 
 import torch
 
-from ..state import Kind
+from ..bodies import FLUID
 from .base import Scene
 from .geometry import lattice
 
@@ -41,7 +41,7 @@ def relaxed_lattice(lo: Sequence[float], hi: Sequence[float], dx: float, seed: i
         name="relax", dx=dx,
         fields={"x": x, "v": torch.zeros_like(x), "rho": torch.ones_like(x[:, 0]),
                 "m": torch.full_like(x[:, 0], dx ** dim)},
-        kind=torch.full((n,), int(Kind.FLUID), dtype=torch.long, device=x.device),
+        body=torch.zeros(x.shape[0], dtype=torch.long, device=x.device), bodies=(FLUID,),
         box_lo=list(lo), box_hi=list(hi), periodic=[True] * dim, effects=("viscosity",),
         physics={"rho0": 1.0, "c0": 1.0, "g": [0.0] * dim, "nu": dx / 8.0, "background_pressure": 0.0,
                  "transport_pressure": 1.0},

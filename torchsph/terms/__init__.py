@@ -1,5 +1,6 @@
 """Physics terms, one file per family. See `base` for what a term is."""
 from .base import RateTerm, SetTerm, Term
+from .conduction import HeatConduction, HeatFluxWall, IsothermalWall
 from .continuity import Continuity
 from .corrections import GradientCorrection
 from .diffusion import DensityDiffusion, RenormalisedDensityGradient
@@ -13,7 +14,7 @@ from .riemann import FirstOrder, Muscl, NumberVolume, PrimitiveGradients, Rieman
 from .viscosity import ArtificialViscosity, LaminarViscosity
 from .walls import WallGhostVelocity, WallPressure
 
-__all__ = ["Term", "SetTerm", "RateTerm", "Continuity", "GradientCorrection", "DensityDiffusion", "RenormalisedDensityGradient",
+__all__ = ["Term", "SetTerm", "RateTerm", "HeatConduction", "HeatFluxWall", "IsothermalWall", "Continuity", "GradientCorrection", "DensityDiffusion", "RenormalisedDensityGradient",
            "EquationOfState", "Gravity", "PressureForce", "ArtificialViscosity", "LaminarViscosity",
            "WallGhostVelocity", "WallPressure", "ParticleShifting", "SplashTensionRelease", "ThermalEnergy", "FirstOrder", "Muscl", "NumberVolume", "PrimitiveGradients",
            "ColourGradient", "InterfaceCurvature", "SurfaceTensionForce", "surface_tension_terms",

@@ -6,6 +6,11 @@ Two phases, as in SPHinXsys' initialise / interact / update split:
 - a `RateTerm` returns contributions to rates (``dv``, ``drho``) that the step sums: per particle
   (a tensor (N, ...)) or per pair (an `operators.PairRate`, scattered once per rate for all terms).
 Only the integrator changes the state; terms never modify tensors in place.
+
+A term acts on the pairs of its `relation` (bodies.Relation: the bodies it computes for and those it
+takes neighbours from); the solver hands it the pair cache of that relation only, oriented destination
+(i) <- source (j) when the relation is one-sided, and a term whose relation has no destination body in
+the scene is not built.
 """
 from __future__ import annotations
 
@@ -13,6 +18,7 @@ from typing import ClassVar
 
 from torch import Tensor
 
+from ..bodies import FLUID_RELATION, Relation
 from ..operators import PairCache
 from ..state import State
 
@@ -22,9 +28,7 @@ class Term:
     reads: ClassVar[tuple[str, ...]] = ()
     writes: ClassVar[tuple[str, ...]] = ()
     uses_pairs: ClassVar[bool] = True
-    # names of terms this one supersedes when both would be built (the Riemann flux replaces the
-    # plain continuity and pressure force; its one-sided wall replaces the Adami wall pressure)
-    replaces: tuple[str, ...] = ()
+    relation: Relation = FLUID_RELATION
     effect: str = "core"  # the effect that put this term in the step (set by the scheme builder)
     # fields this set term computes from the positions in place of integrating their rate (summation
     # density: rho); the integrator ends the step with the term's value

@@ -16,7 +16,8 @@ import torch
 from torch import Tensor
 
 from .. import riemann
-from ..operators import PairCache, PairRate, dot, scatter, small_adjugate
+from ..bodies import Relation
+from ..operators import PairCache, PairRate, dot, scatter, small_adjugate, sum_to_i
 from ..state import Kind, State
 from .base import RateTerm, SetTerm
 from .diffusion import _symmetric_columns
@@ -143,12 +144,11 @@ class RiemannFlux(RateTerm):
     name = "riemann_flux"
 
     def __init__(self, solve: PairSolver, reconstruction=None, energy: bool = False,
-                 name: str = "riemann_flux", replaces: Sequence[str] = (), volume: str = "mass"):
+                 name: str = "riemann_flux", volume: str = "mass"):
         if volume not in VOLUMES:
             raise ValueError(f"riemann_volume must be one of {VOLUMES}, got {volume!r}")
         self.solve, self.reconstruct, self.energy, self.volume = solve, reconstruction or FirstOrder(), energy, volume
         self.name = name
-        self.replaces = ("continuity", "pressure_force") + (("thermal_energy",) if energy else ()) + tuple(replaces)
         self.reads = ("rho", "v", "p", "m") + (("vol",) if volume == "number" else ()) + tuple(self.reconstruct.reads)
         self.writes = ("drho", "dv") + (("de",) if energy else ())
 
@@ -201,12 +201,13 @@ class RiemannWall(RateTerm):
     """
 
     name = "riemann_wall"
+    relation = Relation(dest=("fluid",), src=("wall",))  # fluid i <- wall j
 
     def __init__(self, solve: PairSolver, g: Sequence[float], wall_acceleration: Sequence[float] | None = None,
                  energy: bool = False, volume: str = "mass", limiter: str | None = None,
-                 name: str = "riemann_wall", replaces: Sequence[str] = ()):
+                 name: str = "riemann_wall"):
         self.solve, self.energy, self.volume, self.limiter = solve, energy, volume, limiter
-        self.name, self.replaces = name, ("wall_pressure",) + tuple(replaces)
+        self.name = name
         a = wall_acceleration if wall_acceleration is not None else [0.0] * len(g)
         self.g_minus_a = tuple(float(gc) - float(ac) for gc, ac in zip(g, a))
         self.reads = ("rho", "v", "p", "m", "wall_normal") + (("vol",) if volume == "number" else ()) + \
@@ -214,34 +215,28 @@ class RiemannWall(RateTerm):
         self.writes = ("drho", "dv") + (("de",) if energy else ())
 
     def __call__(self, state: State, pc: PairCache):
-        wf = pc.contact  # wall i, fluid j, r_ij = x_w - x_f
-        rwf, r = wf.pairs.rij, wf.pairs.r
+        fw = pc  # fluid i, wall j, r_ij = x_f - x_w
+        rwf, r = -fw.pairs.rij, fw.pairs.r
         e = rwf / r.clamp_min(1e-30).unsqueeze(-1)
-        (rho_w, rho_f), (v_w, v_f), (m_w, m_f) = wf.gather("rho"), wf.gather("v"), wf.gather("m")
-        p_f = wf.gather("p")[1]
+        (rho_f, rho_w), (v_f, v_w), (m_f, m_w) = fw.gather("rho"), fw.gather("v"), fw.gather("m")
+        p_f = fw.gather("p")[0]
         # the wall particle's own volume m_w / rho_w (the number sums of the outer wall layers are cut off)
-        vol_w, vol_f = m_w / rho_w, _volumes(wf, self.volume)[1]
+        vol_w, vol_f = m_w / rho_w, _volumes(fw, self.volume)[0]
         gvec = torch.tensor(self.g_minus_a, dtype=rwf.dtype, device=rwf.device)
-        into_wall = -wf.gather("wall_normal")[0]  # -n_w, from the fluid into the wall
+        into_wall = -fw.gather("wall_normal")[1]  # -n_w, from the fluid into the wall
         u_l, u_w = dot(v_f, into_wall), dot(v_w, into_wall)
         # mirrored wall state, review eqs. 25-27: rho_R = rho_f, u_R = 2 u_w - u_L, p_R = p_f + rho_f (g - a_w) . r_wf
         p_r = p_f + rho_f * dot(rwf, gvec.expand_as(rwf))
         p_l = p_f
         if self.limiter is not None:  # to the midpoint: the fluid's gradient, the mirror's hydrostatic one
-            p_l, p_r = riemann.muscl(p_f, p_r, dot(wf.gather("grad_p")[1], rwf), p_r - p_f, self.limiter)
+            p_l, p_r = riemann.muscl(p_f, p_r, dot(fw.gather("grad_p")[0], rwf), p_r - p_f, self.limiter)
         p_star, u_star = self.solve(rho_f, u_l, p_l, rho_f, 2.0 * u_w - u_l, p_r)
         # (v_f - v*) . e with v* = v_w + (u* - u_w) (-n_w)
         du = dot(v_f - v_w, e) - (u_star - u_w) * dot(into_wall, e)
-        g = -wf["dWdr"]
+        g = -fw["dWdr"]
         f = 2.0 * vol_f * vol_w * p_star * g / m_f  # (2/m_f) V_f V_w p* |grad W|
         # the fluid side of review eqs. 16-20 with the wall's interface state
         rates = {"drho": 2.0 * rho_f * vol_w * du * g, "dv": -f.unsqueeze(-1) * e}
         if self.energy:
             rates["de"] = f * du
-        return {k: _to_fluid(state.n, wf, v) for k, v in rates.items()}
-
-
-def _to_fluid(n: int, wf: PairCache, values: Tensor) -> Tensor:
-    """Sum per-pair values of the contact relation to their fluid ends (j)."""
-    out = torch.zeros((n,) + values.shape[1:], dtype=values.dtype, device=values.device)
-    return out.index_add(0, wf.pairs.j, values)
+        return {k: sum_to_i(state.n, fw.pairs, v) for k, v in rates.items()}

@@ -110,7 +110,6 @@ class SummationDensity(SetTerm):
     name = "summation_density"
     reads = ("rho", "m")
     writes = ("rho",)
-    replaces = ("continuity",)
     from_positions = ("rho",)
 
     def __init__(self, dx: float):

@@ -5,9 +5,13 @@ from typing import Sequence
 
 import torch
 
+from ..bodies import Relation
 from ..operators import PairCache, dot, sum_to_i
 from ..state import Kind, State
 from .base import SetTerm
+
+# the wall particles and their fluid neighbours (SPHinXsys's contact relation): wall i <- fluid j
+WALL_FROM_FLUID = Relation(dest=("wall",), src=("fluid",))
 
 
 class WallPressure(SetTerm):
@@ -26,6 +30,7 @@ class WallPressure(SetTerm):
     """
 
     name = "wall_pressure"
+    relation = WALL_FROM_FLUID
     reads = ("p", "rho")
     writes = ("p", "rho")
 
@@ -38,7 +43,7 @@ class WallPressure(SetTerm):
             self.reads, self.writes = ("p", "rho", "m"), ("p", "rho", "m")
 
     def __call__(self, state: State, pc: PairCache):
-        wf = pc.contact  # wall i, fluid j, r_ij = r_wf
+        wf = pc  # wall i, fluid j, r_ij = r_wf
         g = torch.tensor(self.g_minus_a, dtype=wf.pairs.rij.dtype, device=wf.pairs.rij.device)
         w, p_f, rho_f = wf["W"], wf.gather("p")[1], wf.gather("rho")[1]
         rg = dot(wf.pairs.rij, g.expand_as(wf.pairs.rij))
@@ -59,11 +64,12 @@ class WallGhostVelocity(SetTerm):
     (Adami et al. 2012, eqs. 22-23). Fluid particles show their own velocity."""
 
     name = "wall_ghost_velocity"
+    relation = WALL_FROM_FLUID
     reads = ("v",)
     writes = ("v_ghost",)
 
     def __call__(self, state: State, pc: PairCache):
-        wf = pc.contact
+        wf = pc
         w, v_f = wf["W"], wf.gather("v")[1]
         sums = sum_to_i(state.n, wf.pairs, torch.cat([w.unsqueeze(-1) * v_f, w.unsqueeze(-1)], dim=-1))
         num, den = sums[:, :-1], sums[:, -1].clamp_min(torch.finfo(v_f.dtype).tiny)

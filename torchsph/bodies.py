@@ -1,0 +1,142 @@
+"""Bodies and relations: what each particle belongs to, and which pairs of bodies a term couples.
+
+A scene declares its bodies (a name, a role and a material); every particle carries the index of its
+body. The role decides what the step does with a body (a fluid drifts and integrates its density, a
+wall is fixed, a solid carries its own fields); the LagrangeBench `particle_type` code is what a role
+maps to for export (`Body.kind`), not what the physics branches on.
+
+A term declares the relation it acts on, like SPHinXsys's inner and contact relations or PySPH's
+`dest` / `sources`: the roles (or body names) it computes for and those it takes neighbours from,
+and optionally a material property both bodies must have (heat conduction couples only bodies with a
+conductivity). The neighbour search builds the union of the pairs of the built terms' relations and
+nothing else; each term sees only the pairs of its own relation.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Sequence
+
+import torch
+from torch import Tensor
+
+from .state import Kind
+
+# role -> the particle_type code it exports as (LagrangeBench's codes 0-3; a solid is beyond them)
+ROLE_KINDS = {"fluid": Kind.FLUID, "wall": Kind.WALL, "moving_wall": Kind.MOVING_WALL, "rigid": Kind.RIGID,
+              "solid": Kind.SOLID}
+ROLES = tuple(ROLE_KINDS)
+
+
+@dataclass(frozen=True)
+class Body:
+    """One body of a scene.
+
+    role:     fluid, wall, moving_wall, rigid or solid (ROLES).
+    material: the body's material constants by name (SI units), e.g. {"conductivity": 0.6,
+              "heat_capacity": 4186.0}; an effect that needs one reads it from here.
+    fixed:    fields this body holds at their initial values although its role would integrate them
+              (a wall at a fixed temperature holds "T").
+    """
+
+    name: str
+    role: str
+    material: dict = field(default_factory=dict, hash=False, compare=False)
+    fixed: tuple[str, ...] = ()
+
+    def __post_init__(self):
+        if self.role not in ROLE_KINDS:
+            raise ValueError(f"body {self.name!r}: role must be one of {ROLES}, got {self.role!r}")
+
+    @property
+    def kind(self) -> Kind:
+        return ROLE_KINDS[self.role]
+
+
+FLUID = Body("fluid", "fluid")
+WALL = Body("wall", "wall")
+
+
+@dataclass(frozen=True)
+class Relation:
+    """The pairs a term acts on: a pair (a, b) belongs to it when one end's body is in `dest` and the
+    other's in `src` (terms on the half pair list act on both ends). `dest` and `src` name roles or
+    body names; `material` names a constant both bodies' materials must give (nonzero); `dest_holds`
+    a field the destinations hold fixed and the sources do not (an isothermal wall and what it bounds);
+    `dest_material` a constant the destinations' material must give (its wall temperature)."""
+
+    dest: tuple[str, ...]
+    src: tuple[str, ...]
+    material: str | None = None
+    dest_holds: str | None = None  # destinations hold this field fixed (Body.fixed), sources do not
+    dest_material: str | None = None  # a material constant the destinations must give (besides `material`)
+
+    def _matches(self, body: Body, names: Sequence[str], dest: bool) -> bool:
+        held = self.dest_holds is None or (self.dest_holds in body.fixed) == dest
+        given = all(key is None or key in body.material and body.material[key] is not None
+                    and (key != self.material or bool(body.material[key]))
+                    for key in (self.material, self.dest_material if dest else None))
+        return (body.role in names or body.name in names) and held and given
+
+    def ends(self, bodies: Sequence[Body]) -> tuple[Tensor, Tensor]:
+        """(B,) bool each: the bodies that are destinations, and those that are sources."""
+        return (torch.tensor([self._matches(b, self.dest, True) for b in bodies], dtype=torch.bool),
+                torch.tensor([self._matches(b, self.src, False) for b in bodies], dtype=torch.bool))
+
+    def links(self, bodies: Sequence[Body]) -> Tensor:
+        """(B, B) bool: links[a, b] when a pair of a particle of body a and one of body b belongs here."""
+        dest, src = self.ends(bodies)
+        one_way = dest.unsqueeze(1) & src.unsqueeze(0)
+        return one_way | one_way.T
+
+    def orientation(self, bodies: Sequence[Body]) -> Tensor | None:
+        """For a one-sided relation (no body both destination and source) the destination mask (B,),
+        by which its pairs are oriented destination (i) <- source (j); None for a two-sided one."""
+        dest, src = self.ends(bodies)
+        return None if bool((dest & src).any()) else dest
+
+    def acts_on(self, bodies: Sequence[Body]) -> bool:
+        """Whether the scene has a destination body of this relation and, when it names sources, a source
+        body too (else the term is not built: a wall term in a scene without fluid)."""
+        dest, src = self.ends(bodies)
+        return bool(dest.any()) and (not self.src or bool(src.any()))
+
+    def __str__(self) -> str:
+        return f"{'/'.join(self.dest)} <- {'/'.join(self.src)}" + (
+            f" with {self.material}" if self.material else "") + (
+            f", holding {self.dest_holds}" if self.dest_holds else "")
+
+
+# the relation of the fluid terms: fluid particles with their fluid and wall neighbours
+FLUID_RELATION = Relation(dest=("fluid",), src=("fluid", "wall", "moving_wall"))
+# a term on each particle alone (the equation of state, gravity) over the fluid
+FLUID_ONLY = Relation(dest=("fluid",), src=())
+
+
+def body_links(relations: Sequence[Relation], bodies: Sequence[Body]) -> Tensor:
+    """The union of the relations' body links (B, B): the pairs the neighbour search keeps."""
+    out = torch.zeros(len(bodies), len(bodies), dtype=torch.bool)
+    for relation in relations:
+        out |= relation.links(bodies)
+    return out
+
+
+def assemble(parts: Sequence[tuple[Tensor, Body]]) -> tuple[Tensor, Tensor, tuple[Body, ...]]:
+    """Concatenate position blocks with their bodies -> (x (N, d), body index (N,), bodies). Blocks of
+    one body (the same Body) share its index."""
+    bodies: list[Body] = []
+    for _, body in parts:
+        if body not in bodies:
+            names = [b.name for b in bodies]
+            if body.name in names:
+                raise ValueError(f"two different bodies are named {body.name!r}; body names must be unique")
+            bodies.append(body)
+    x = torch.cat([p for p, _ in parts])
+    index = torch.cat([torch.full((p.shape[0],), bodies.index(b), dtype=torch.long, device=p.device)
+                       for p, b in parts])
+    return x, index, tuple(bodies)
+
+
+def material_field(bodies: Sequence[Body], body: Tensor, name: str, dtype=torch.float64) -> Tensor:
+    """(N,) the material constant `name` of each particle's body (0 where a body has none)."""
+    values = torch.tensor([float(b.material.get(name, 0.0)) for b in bodies], dtype=dtype, device=body.device)
+    return values[body]
