@@ -29,7 +29,11 @@ from .train import load_simulator
 def animate(true: np.ndarray, pred: np.ndarray, ptype: np.ndarray, bounds, path: Path, fps: int = 10,
             every: int = 1, frame_dt: float = 1.0, title: str = "") -> Path:
     """A GIF of two panels, solver (true) and surrogate (pred), frames (T, N, 2) (the first two axes in 3-D)."""
-    import matplotlib
+    try:
+        import matplotlib
+    except ImportError:
+        raise ImportError("the rollout animation needs matplotlib, which is not installed: "
+                          "pip install 'torchsph[surrogates]'") from None
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     from matplotlib.animation import FuncAnimation, PillowWriter

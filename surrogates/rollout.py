@@ -50,7 +50,11 @@ def sinkhorn_divergence(pred: np.ndarray, true: np.ndarray, reg: float, max_part
                         iterations: int = 100, seed: int = 0) -> float:
     """Sinkhorn divergence between two clouds (N, d) of equal weights (POT); a random subset of
     max_particles (the same indices in both) when the clouds are larger."""
-    import ot
+    try:
+        import ot
+    except ImportError:
+        raise ImportError("the Sinkhorn metric needs POT, which is not installed: "
+                          "pip install 'torchsph[surrogates]'") from None
 
     if max_particles is not None and pred.shape[0] > max_particles:
         keep = np.random.default_rng(seed).choice(pred.shape[0], max_particles, replace=False)

@@ -10,6 +10,7 @@ write_summary and the EXIT_* codes.
 from __future__ import annotations
 
 import contextlib
+import importlib
 import json
 import math
 import os
@@ -115,12 +116,13 @@ class RunFiles:
                  "bodies": json.dumps([{"name": b.name, "role": b.role} for b in solver.scene.bodies])}
         self.trajectory = TrajectoryWriter(out_dir / "trajectory.h5", state.kind, state["m"], fields, attrs,
                                            particle_type_names=KIND_NAMES, static=static)
-        self.vtk = None
-        if out["vtk"]:
+        self.vtk, self.skipped = None, []  # skipped: what an uninstalled optional library leaves unwritten
+        if out["vtk"] and _installed("pyvista", "paraview/", "vtk", self.skipped):
             from .io.vtk import ParaViewSeries
             self.vtk = ParaViewSeries(out_dir / "paraview", "frames",
                                       static={"particle_type": state.kind, "mass": state["m"],
                                               **{k: v for k, (v, _) in static.items()}})
+        self.plots = bool(out["plots"]) and _installed("matplotlib", "the PNG plots", "plots", self.skipped)
         self.probes = ProbeRecorder(list(probes), list(probes.values()), list(out["probe_fields"]),
                                     out_dir / "probes.csv", solver.kernel, solver.h, solver.box) if probes else None
         self.rows: list[dict] = []
@@ -187,8 +189,8 @@ class RunFiles:
         self.trajectory.close()
         plots.diagnostics_csv(self.rows, self.dir / "diagnostics.csv")
         for hook in self.hooks:
-            hook.finish(self.dir, self.cfg["output"]["plots"])
-        if not self.cfg["output"]["plots"]:
+            hook.finish(self.dir, self.plots)
+        if not self.plots:
             return
         scene, state = self.solver.scene, self.solver.state
         plots.diagnostics_png(self.rows, self.dir / "diagnostics.png", title=scene.name)
@@ -198,6 +200,17 @@ class RunFiles:
                            label=f"{name} ({FIELDS[name].unit})", title=f"{scene.name}, t = {state.time:.4g} s")
         if self.probes is not None:
             self.probes.plot(self.dir / "probes.png", scene.scales)
+
+
+def _installed(module: str, what: str, extra: str, skipped: list) -> bool:
+    """Whether an optional library of the outputs imports; if not, note what is left unwritten and how
+    to get it (plotting and ParaView are extras: the solver does not need them)."""
+    try:
+        importlib.import_module(module)
+        return True
+    except ImportError:
+        skipped.append(f"{what} ({module} is not installed: pip install 'torchsph[{extra}]')")
+        return False
 
 
 def run(cfg: dict, out_dir, interactive: bool | None = None) -> int:
@@ -396,7 +409,7 @@ def summarise(solver: Solver, files: RunFiles, wall: float, steps: int, code: in
         "operator": solver.physics.operator, "fallback_particle_steps": int(solver.fallback_particle_steps),
         "frames": files.trajectory.n_frames, "output_dir": str(out_dir),
         "files": sorted({p.name for p in out_dir.iterdir() if not p.name.startswith(".")} | {"summary.json"}),
-        "checkpoints": [str(p) for p in files.checkpoints],
+        "checkpoints": [str(p) for p in files.checkpoints], "not_written": files.skipped,
     }
 
 
@@ -414,4 +427,5 @@ def summary_text(s: dict) -> str:
         *([f"  operator      {s['operator']}: {s['fallback_particle_steps']:,} particle-steps fell back to a "
            f"simpler operator"] if s["operator"] != "sph" else []),
         f"  files in      {s['output_dir']}: {', '.join(s['files'])}",
+        *[f"  not written   {what}" for what in s.get("not_written", [])],
     ])

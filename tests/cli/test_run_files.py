@@ -68,6 +68,23 @@ def test_a_heat_run_writes_its_temperatures_bodies_and_materials(tmp_path):
     assert (out / "snapshot.png").is_file()
 
 
+def test_a_run_without_the_plotting_and_paraview_extras_writes_the_rest_and_says_so(tmp_path):
+    """pyvista and matplotlib are extras: without them a run writes trajectory, checkpoints and summary,
+    and the summary names what it left out and the install that brings it."""
+    import subprocess
+    import sys
+    out = tmp_path / "bare"
+    code = ("import sys; sys.modules['pyvista'] = None; sys.modules['matplotlib'] = None; "
+            "from torchsph.cli import main; sys.argv = ['torchsph'] + sys.argv[1:]; main()")
+    proc = subprocess.run([sys.executable, "-c", code, "scene=heat_slabs", "scene.dx=0.01", f"output.dir={out}"],
+                          capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    assert (out / "trajectory.h5").is_file() and (out / "summary.json").is_file()
+    assert not (out / "paraview").exists() and not list(out.glob("*.png"))
+    assert "pip install 'torchsph[vtk]'" in proc.stdout and "pip install 'torchsph[plots]'" in proc.stdout
+    assert len(json.loads((out / "summary.json").read_text())["not_written"]) == 2
+
+
 def test_paraview_series_matches_hdf5(default_run):
     out, _ = default_run
     reader = pv.get_reader(str(out / "paraview" / "frames.pvd"))
