@@ -298,7 +298,7 @@ def run_one(test: str, op: str, n: int, cfg: dict) -> dict:
         out.update(error=None, signed_error=None,
                    failed=f"unstable at t = {solver.state.time:.3g} s: {str(exc).split(';')[0]}")
     out.update(wall_s=solver.wall_time, steps=solver.state.step,
-               fallback_particle_steps=int(solver.fallback_particle_steps))
+               fallback_particle_steps=int(solver.counters().get("fallback_particle_steps", 0)))
     return out
 
 

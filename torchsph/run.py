@@ -406,7 +406,7 @@ def summarise(solver: Solver, files: RunFiles, wall: float, steps: int, code: in
         "mass_drift": (float(e1["mass"]) - mass0) / mass0 if mass0 > 0 else None,
         "heat_change": (float(e1["thermal"]) - float(e0["thermal"])) / float(e0["thermal"]) if "thermal" in e0 else None,
         "energy_drift": (float(e1["total"]) - energy0) / energy_scale if energy_scale > 0 else None,
-        "operator": solver.physics.operator, "fallback_particle_steps": int(solver.fallback_particle_steps),
+        "operator": solver.physics.operator, "fallback_particle_steps": int(solver.counters().get("fallback_particle_steps", 0)),
         "frames": files.trajectory.n_frames, "output_dir": str(out_dir),
         "files": sorted({p.name for p in out_dir.iterdir() if not p.name.startswith(".")} | {"summary.json"}),
         "checkpoints": [str(p) for p in files.checkpoints], "not_written": files.skipped,

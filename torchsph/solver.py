@@ -13,7 +13,6 @@ from typing import Callable, Optional, Sequence
 import torch
 
 from .bodies import body_links
-from .corrections import LEVELS
 from .diagnostics import SimulationError, check_health, fluid_totals
 from .fields import FIELDS, declared
 from .hooks import Hook
@@ -86,8 +85,6 @@ class Solver:
         self.next_frame: float | None = None  # time of the next frame while run() records frames
         self._resume_next_frame: float | None = None
         self._dt_floor: float | None = None
-        self._level = LEVELS[self.physics.operator]
-        self.fallback_particle_steps = torch.zeros((), dtype=torch.long)  # tensor: no sync per step
         self.state = self.evaluate(self.state)
         self.initial_totals = {k: v.detach().clone() for k, v in fluid_totals(self.state, self.physics.g).items()}
 
@@ -315,9 +312,9 @@ class Solver:
             if every is not None:
                 dt = min(dt, max(self.next_frame - state.time, 1e-12))
             new = self._timed("integrate", self.advance, state, dt)
-            if "operator_level" in new:  # particles whose corrected operator fell back, summed over steps
-                fell = ((new["operator_level"] < self._level) & new.is_kind(Kind.FLUID)).sum()
-                self.fallback_particle_steps = self.fallback_particle_steps + fell
+            for term in self.terms:  # a term's own bookkeeping (GradientCorrection counts fallbacks)
+                if hasattr(term, "after_step"):
+                    term.after_step(new)
             for hook in hooks:
                 new = hook.on_step(new, dt)
             if new.step % self.check_every == 0:
@@ -375,6 +372,14 @@ class Solver:
         torch.set_rng_state(saved["rng"])
 
     # ---- reporting ----
+    def counters(self) -> dict[str, torch.Tensor]:
+        """What the step's terms counted over the run (e.g. fallback_particle_steps of a corrected operator)."""
+        out: dict[str, torch.Tensor] = {}
+        for term in self.terms:
+            if hasattr(term, "counters"):
+                out.update(term.counters())
+        return out
+
     def totals(self) -> dict[str, torch.Tensor]:
         return fluid_totals(self.state, self.physics.g)
 

@@ -31,7 +31,7 @@ def test_corrected_run_stays_hydrostatic(operator):
     fluid = s.state.kind == 0
     assert torch.isfinite(s.state["v"]).all()
     assert s.state["v"][fluid].norm(dim=-1).max() < 0.05 * (9.81 * 1.0) ** 0.5
-    assert int(s.fallback_particle_steps) >= 0 and "operator_level" in s.state
+    assert int(s.counters()["fallback_particle_steps"]) >= 0 and "operator_level" in s.state
 
 
 def test_fpm_density_gradient_is_exact_for_a_linear_field_where_plain_renormalisation_is_not():

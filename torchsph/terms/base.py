@@ -37,6 +37,9 @@ class Term:
     def __call__(self, state: State, pairs: PairCache) -> dict[str, Tensor]:
         raise NotImplementedError
 
+    # optional: after_step(state) is called by the run loop after each step (a term's own bookkeeping,
+    # such as counting operator fallbacks), and counters() -> {name: tensor} reports its totals
+
     def __repr__(self) -> str:
         return f"{type(self).__name__}(effect={self.effect!r})"
 

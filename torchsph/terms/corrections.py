@@ -1,9 +1,11 @@
 """The corrected-operator set term: builds the chosen correction once per step for the gradient terms."""
 from __future__ import annotations
 
-from ..corrections import make_operator
+import torch
+
+from ..corrections import LEVELS, make_operator
 from ..operators import PairCache
-from ..state import State
+from ..state import Kind, State
 from .base import SetTerm
 
 
@@ -11,14 +13,24 @@ class GradientCorrection(SetTerm):
     """Builds the corrected operator `name` (corrections.OPERATORS) from V = m / rho over all pairs
     and shares it through the pair cache (`pc.shared["correction"]`), so the pressure force and the
     density gradient use the same corrected kernel gradients. Writes the operator level each particle
-    used (corrections.LEVELS), so fallbacks at free surfaces are visible and counted."""
+    used (corrections.LEVELS), so fallbacks at free surfaces are visible, and counts the fluid
+    particle-steps that fell back (`counters`, which the run's summary reports)."""
 
     name = "gradient_correction"
     reads = ("rho", "m")
     writes = ("operator_level",)
 
     def __init__(self, operator: str):
-        self.operator = operator
+        self.operator, self.level = operator, LEVELS[operator]
+        self.fallback_particle_steps = torch.zeros((), dtype=torch.long)  # a tensor: no sync per step
+
+    def after_step(self, state: State) -> None:
+        """Called by the run loop after each step: count the fluid particles whose operator fell back."""
+        fell = (state["operator_level"] < self.level) & state.is_kind(Kind.FLUID)
+        self.fallback_particle_steps = self.fallback_particle_steps + fell.sum()
+
+    def counters(self) -> dict:
+        return {"fallback_particle_steps": self.fallback_particle_steps}
 
     def __call__(self, state: State, pc: PairCache):
         op = make_operator(self.operator, None, pc)
