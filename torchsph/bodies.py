@@ -36,16 +36,21 @@ class Body:
               "heat_capacity": 4186.0}; an effect that needs one reads it from here.
     fixed:    fields this body holds at their initial values although its role would integrate them
               (a wall at a fixed temperature holds "T").
+    moves:    whether the integrator drifts its particles with their velocity (default: a fluid moves;
+              walls, including those that carry a velocity, and static solids keep their places).
     """
 
     name: str
     role: str
     material: dict = field(default_factory=dict, hash=False, compare=False)
     fixed: tuple[str, ...] = ()
+    moves: bool | None = None
 
     def __post_init__(self):
         if self.role not in ROLE_KINDS:
             raise ValueError(f"body {self.name!r}: role must be one of {ROLES}, got {self.role!r}")
+        if self.moves is None:
+            object.__setattr__(self, "moves", self.role == "fluid")
 
     @property
     def kind(self) -> Kind:

@@ -23,7 +23,7 @@ class KickDriftKick:
     For forces that depend on positions only this is velocity Verlet: symplectic and time reversible.
     What it advances comes from the field registry (torchsph.fields): every rate in the state (dv, drho,
     de, ...) kicks the field it is the rate `of` on the particle kinds that integrate it, exactly as drho
-    kicks rho; positions drift with v^{n+1/2} on the fluid, plus half a step of each drift rate;
+    kicks rho; positions drift with v^{n+1/2} on the bodies that move, plus half a step of each drift rate;
     position corrections (particle shifting) are added after the step. The rates of the last evaluation
     are kept in the state so a restarted run continues exactly.
 
@@ -52,7 +52,7 @@ class KickDriftKick:
         weights = {r.name: _broadcast(kicked[r.name], state[r.of]) for r in rates}
         halves = {r.of: state[r.of] + half * state[r.name] * weights[r.name] for r in rates}
         predicted = {r.of: halves[r.of] + half * state[r.name] * weights[r.name] for r in rates}
-        moving = _broadcast(state.is_kind(Kind.FLUID), state["x"])  # what drifts (moving walls: a given v)
+        moving = _broadcast(state.moving(), state["x"])  # what drifts: the bodies that move (Body.moves)
         velocity = halves["v"]
         if drifts:  # v~ - v: the drift's offset from the velocity
             offset = half * state[drifts[0].name] * moving

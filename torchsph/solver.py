@@ -261,6 +261,7 @@ class Solver:
         else:
             for kind in (Kind.FLUID, Kind.WALL):
                 state.is_kind(kind)  # fill the mask cache outside the compiled graphs
+            state.moving()
             for f in FIELDS.values():
                 if f.role == "rate" and f.name in state:
                     state.integrating(f.of, f.integrated_by)

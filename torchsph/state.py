@@ -80,6 +80,12 @@ class State:
             self._masks[key] = chosen.to(self.body.device)[self.body]
         return self._masks[key]
 
+    def moving(self) -> Tensor:
+        """(N,) bool: the particles whose bodies move (bodies.Body.moves); without bodies, the fluid."""
+        if not self.bodies:
+            return self.is_kind(Kind.FLUID)
+        return self.of_bodies(torch.tensor([b.moves for b in self.bodies]))
+
     def material(self, name: str) -> Tensor:
         """(N,) float: each particle's body's material constant `name` (0 where its body has none),
         in the dtype of the positions. Cached like is_kind."""
