@@ -19,6 +19,7 @@ from collections.abc import Sequence
 import torch
 from torch import Tensor, nn
 
+from torchsph.bodies import FLUID_RELATION, Relation
 from torchsph.operators import PairRate, scatter
 from torchsph.terms import RateTerm
 
@@ -54,14 +55,14 @@ class LearnedTerm(RateTerm):
     """A rate term computed by `module` (see the module docstring); reads the velocity field, rho and m.
 
     velocity: the field the pairs difference ("v", or "v_ghost" for no-slip walls);
-    fluid_only: drop fluid-wall pairs (free-slip walls), as the viscous terms do;
+    relation: the pairs it acts on (bodies.FLUID_FLUID at free-slip walls, as the viscous terms);
     h, rho0: the scales of the module's inputs; scale: the unit of its output (e.g. nu / (rho0 h^(d+2)))."""
 
     writes = ("dv",)
 
-    def __init__(self, module: nn.Module, name: str = "learned_term", velocity: str = "v", fluid_only: bool = False,
-                 h: float = 1.0, rho0: float = 1.0, scale: float = 1.0):
-        self.module, self.name, self.velocity, self.fluid_only = module, name, velocity, fluid_only
+    def __init__(self, module: nn.Module, name: str = "learned_term", velocity: str = "v",
+                 relation: Relation = FLUID_RELATION, h: float = 1.0, rho0: float = 1.0, scale: float = 1.0):
+        self.module, self.name, self.velocity, self.relation = module, name, velocity, relation
         self.h, self.rho0, self.scale = float(h), float(rho0), float(scale)
         self.reads = (velocity, "rho", "m")
 
@@ -70,13 +71,11 @@ class LearnedTerm(RateTerm):
         """A learned term that reads what `term` reads (its velocity field and wall treatment) and
         goes by its name, so Solver.replace_term(term.name, ...) and the timings keep it in place."""
         return cls(module, name=term.name, velocity=getattr(term, "velocity", "v"),
-                   fluid_only=getattr(term, "fluid_only", False), **scales)
+                   relation=term.relation, **scales)
 
     def __call__(self, state, pc):
         m_i, m_j = pc.gather("m")
         f = self.scale * self.module(pair_inputs(pc, self.velocity, self.h, self.rho0))
-        if self.fluid_only:
-            f = f * pc["fluid_fluid"].unsqueeze(-1).to(f.dtype)
         return {"dv": PairRate(m_j.unsqueeze(-1) * f, -m_i.unsqueeze(-1) * f)}
 
 
@@ -87,7 +86,7 @@ class _Recorder(RateTerm):
     def __init__(self, term, every: int, h: float, rho0: float):
         self.term, self.every, self.h, self.rho0 = term, every, h, rho0
         self.name, self.reads, self.writes = term.name, term.reads, term.writes
-        self.effect = term.effect
+        self.effect, self.relation = term.effect, term.relation
         self.velocity = getattr(term, "velocity", "v")
         self.samples: list[dict] = []
         self.calls = 0
@@ -101,12 +100,19 @@ class _Recorder(RateTerm):
             m_i, m_j = pc.gather("m")
             self.samples.append({"inputs": {k: v.detach().clone() for k, v in
                                             pair_inputs(pc, self.velocity, self.h, self.rho0).items()},
-                                 "f": (rate.to_i / m_j.unsqueeze(-1)).detach().clone(),
+                                 "f": (_in_relation(pc, rate.to_i) / m_j.unsqueeze(-1)).detach().clone(),
                                  "i": pc.pairs.i.clone(), "j": pc.pairs.j.clone(), "n": state.n,
                                  "m_i": m_i.detach().clone(), "m_j": m_j.detach().clone(),
                                  "fluid": (state.kind == 0).clone()})
         self.calls += 1
         return out
+
+
+def _in_relation(pc, values):
+    """Pair values with those outside the term's relation zeroed, as the step applies them."""
+    if pc.relation_mask is None:
+        return values
+    return torch.where(pc.relation_mask.bool().unsqueeze(-1), values, torch.zeros_like(values))
 
 
 def record_term(solver, name: str, t_end: float, every: int = 10) -> list[dict]:

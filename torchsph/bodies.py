@@ -113,8 +113,8 @@ class Relation:
 
 # the relation of the fluid terms: fluid particles with their fluid and wall neighbours
 FLUID_RELATION = Relation(dest=("fluid",), src=("fluid", "wall", "moving_wall"))
-# a term on each particle alone (the equation of state, gravity) over the fluid
-FLUID_ONLY = Relation(dest=("fluid",), src=())
+# fluid particles with their fluid neighbours only (free-slip viscous stresses, the Riemann flux)
+FLUID_FLUID = Relation(dest=("fluid",), src=("fluid",))
 
 
 def body_links(relations: Sequence[Relation], bodies: Sequence[Body]) -> Tensor:

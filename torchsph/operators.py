@@ -116,6 +116,18 @@ class PairCache:
         self._gathered: dict[str, tuple[Tensor, Tensor]] = {}
         self.shared: dict[str, object] = {}  # per-step objects a set term builds for later terms
 
+    relation_mask: Tensor | None = None  # (P,) 1/0 on a masked view (see `masked`); None: every pair counts
+
+    def masked(self, mask: Tensor) -> "PairCache":
+        """A view of this cache for a two-sided relation that holds part of its pairs: the same pairs and
+        the same lazily computed values (shared, so nothing is evaluated twice), with `relation_mask`
+        (P,) 1 on the relation's pairs and 0 elsewhere. The step zeroes the view's pair rates outside
+        the relation; a term that sums pairs itself multiplies by the mask."""
+        view = object.__new__(PairCache)
+        view.__dict__.update(self.__dict__)
+        view.relation_mask = mask
+        return view
+
     def subset(self, index: Tensor, flip: Tensor | None = None, reducers=None) -> "PairCache":
         """The cache of the pairs at positions `index` of this one (a relation's pairs, see
         operators.select_relation), with its own lazy values; `flip` (per selected pair) swaps the ends
@@ -144,7 +156,6 @@ class PairCache:
         "F": lambda c: c["dWdr"] / c.pairs.r.clamp_min(1e-30),
         "gradW": lambda c: c["F"].unsqueeze(-1) * c.pairs.rij,
         "r2eta": lambda c: c.pairs.r.square() + 0.01 * c.h ** 2,  # |r|^2 + eta^2 (Monaghan 1992)
-        "fluid_fluid": lambda c: (c.gather_kind(Kind.FLUID)[0] & c.gather_kind(Kind.FLUID)[1]),
     }
 
     def __getitem__(self, name: str) -> Tensor:

@@ -16,7 +16,7 @@ from typing import Callable, Sequence
 
 from . import eos as eos_module
 from . import riemann
-from .bodies import Body
+from .bodies import FLUID_FLUID, FLUID_RELATION, Body, Relation
 from .corrections import OPERATORS
 from .terms import (ArtificialViscosity, Continuity, DensityDiffusion, EquationOfState, GradientCorrection, Gravity,
                     LaminarViscosity, PressureForce, RenormalisedDensityGradient, SetTerm, Term,
@@ -110,8 +110,8 @@ class Context:
         return "v_ghost" if self.walls and self.slip == "no_slip" else "v"
 
     @property
-    def fluid_only(self) -> bool:  # free-slip: viscous terms skip fluid-wall pairs
-        return self.walls and self.slip == "free_slip"
+    def viscous_relation(self) -> Relation:  # free-slip: no viscous stress between fluid and wall
+        return FLUID_FLUID if self.walls and self.slip == "free_slip" else FLUID_RELATION
 
     @property
     def riemann(self) -> bool:  # the Riemann flux carries continuity, the pressure force and the walls
@@ -135,11 +135,11 @@ def _riemann_terms(ph: Physics, ctx: Context) -> list[Term]:
 
 EFFECTS: dict[str, Callable[[Physics, Context], list[Term]]] = {
     "gravity": lambda ph, ctx: [Gravity(ph.g)],
-    "viscosity": _viscous(lambda ph, c: LaminarViscosity(ph.nu, c.viscous_velocity, c.fluid_only)),
+    "viscosity": _viscous(lambda ph, c: LaminarViscosity(ph.nu, c.viscous_velocity, c.viscous_relation)),
     "artificial_viscosity": _viscous(lambda ph, c: ArtificialViscosity(
-        ph.alpha, ph.c0, ph.h, True, c.viscous_velocity, c.fluid_only)),
+        ph.alpha, ph.c0, ph.h, True, c.viscous_velocity, c.viscous_relation)),
     "delta_velocity_diffusion": _viscous(lambda ph, c: ArtificialViscosity(
-        ph.alpha_delta, ph.c0, ph.h, False, c.viscous_velocity, c.fluid_only)),
+        ph.alpha_delta, ph.c0, ph.h, False, c.viscous_velocity, c.viscous_relation)),
     "delta_density_diffusion": lambda ph, ctx: [
         RenormalisedDensityGradient(corrected=ph.operator != "sph"), DensityDiffusion(ph.delta, ph.c0, ph.h)],
     # for a gas the Riemann flux carries the energy equation itself

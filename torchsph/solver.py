@@ -110,13 +110,15 @@ class Solver:
         bodies = self.scene.bodies
         self.relations = tuple(dict.fromkeys(t.relation for t in self.terms if t.uses_pairs))
         self.links = body_links(self.relations, bodies)
-        # a relation that holds every searched pair uses the whole list; the others select from it
-        self._selected = {}
+        # a relation that holds every searched pair uses the whole list; a one-sided one selects its pairs
+        # (oriented); a two-sided one that holds part of them sees the whole list with a mask
+        self._selected, self._masked = {}, {}
         for relation in self.relations:
             table, dest = relation.links(bodies), relation.orientation(bodies)
-            if dest is None and torch.equal(table, self.links):
-                continue
-            self._selected[relation] = (table.to(self.device), None if dest is None else dest.to(self.device))
+            if dest is not None:
+                self._selected[relation] = (table.to(self.device), dest.to(self.device))
+            elif not torch.equal(table, self.links):
+                self._masked[relation] = table.to(self.device)
         everything = bool(self.links.all())
         self._search_links = None if everything else (self.state.body, self.links.to(self.device))
 
@@ -192,19 +194,18 @@ class Solver:
         if self._built_for != self.neighbours.n_builds:  # the pair list is fixed between builds
             self._built_for = self.neighbours.n_builds
             # the pairs of each relation that selects from the list and, on CPU, sparse pair-sum matrices
-            self._per_build = ({rel: self._select(table, dest, state.body, i, j)
-                                for rel, (table, dest) in self._selected.items()},
+            b_i, b_j = state.body[i], state.body[j]
+            selected = {rel: self._select(table, dest, state.body, i, j) for rel, (table, dest) in self._selected.items()}
+            selected.update({rel: table[b_i, b_j].to(self.dtype) for rel, table in self._masked.items()})
+            self._per_build = (selected,
                                pair_sum_matrices(i, j, self.scene.n, self.dtype)
                                if self.device.type == "cpu" and i.numel() else None)
         return (i, j) + self._per_build
 
-    def _select(self, table, dest, body, i, j):
-        """A relation's pairs in the list (operators.select_relation) and, for a two-sided relation on
-        CPU, its own pair-sum matrices."""
-        index, flip = select_relation(table, dest, body, i, j)
-        reducers = pair_sum_matrices(i[index], j[index], self.scene.n, self.dtype) \
-            if flip is None and self.device.type == "cpu" and index.numel() else None
-        return index, flip, reducers
+    @staticmethod
+    def _select(table, dest, body, i, j):
+        """A one-sided relation's pairs in the list, oriented (operators.select_relation)."""
+        return select_relation(table, dest, body, i, j)
 
     def _apply_terms(self, state: State, i, j, selected, reducers) -> State:
         """All terms on the candidate pairs (i, j); the pair geometry is gathered here, so under
@@ -218,7 +219,7 @@ class Solver:
         def cache_of(relation):
             key = relation if relation in selected else None
             if key not in caches:
-                caches[key] = cache.subset(*selected[key])
+                caches[key] = cache.masked(selected[key]) if key in self._masked else cache.subset(*selected[key])
             return caches[key]
 
         rates: dict[str, torch.Tensor] = {}
@@ -233,7 +234,10 @@ class Solver:
             else:
                 for k, v in out.items():
                     if isinstance(v, PairRate):
-                        key = term.relation if term.relation in selected else None
+                        key = term.relation if term.relation in self._selected else None
+                        if term.relation in self._masked:  # outside the relation a pair gives nothing
+                            keep = selected[term.relation].bool().reshape((-1,) + (1,) * (v.to_i.dim() - 1))
+                            v = PairRate(torch.where(keep, v.to_i, 0.0), torch.where(keep, v.to_j, 0.0))
                         pair_rates.setdefault((key, k), []).append(v)
                     else:
                         rates[k] = rates[k] + v if k in rates else v

@@ -3,7 +3,7 @@ each term sees only its relation's pairs; heat conduction couples every conducti
 import pytest
 import torch
 
-from torchsph.bodies import FLUID_RELATION, Body, Relation, assemble, body_links
+from torchsph.bodies import FLUID_FLUID, FLUID_RELATION, Body, Relation, assemble, body_links
 from torchsph.neighbours import find_pairs
 from torchsph.scenes import make_scene
 from torchsph.scenes.heat import STEEL
@@ -15,12 +15,13 @@ from torchsph.terms.walls import WALL_FROM_FLUID
 def test_two_fluids_and_a_conducting_wall_build_only_the_relations_their_terms_ask_for():
     tank = Solver(make_scene("heated_tank"), scheme="delta_sph")
     assert [b.name for b in tank.scene.bodies] == ["warm_water", "cold_water", "wall"]
-    # the fluid terms, the wall model and conduction; no isothermal body, so no isothermal relation
-    assert set(tank.relations) == {FLUID_RELATION, WALL_FROM_FLUID, CONDUCTING}
+    # the fluid terms (the velocity diffusion at free-slip walls: fluid-fluid only), the wall model and
+    # conduction; no isothermal or heat-flux body, so no relation of theirs
+    assert set(tank.relations) == {FLUID_RELATION, FLUID_FLUID, WALL_FROM_FLUID, CONDUCTING}
     assert "isothermal_wall" not in [t.name for t in tank.terms]
     assert bool(tank.links.all())  # conduction asks for wall-wall pairs too
     plain = Solver(make_scene("hydrostatic_tank"), scheme="delta_sph")
-    assert set(plain.relations) == {FLUID_RELATION, WALL_FROM_FLUID}
+    assert set(plain.relations) == {FLUID_RELATION, FLUID_FLUID, WALL_FROM_FLUID}
     assert plain.links.tolist() == [[True, True], [True, False]]  # no wall-wall pairs searched
     # what the search keeps: exactly the pairs of the union, counted against a search without links
     x = tank.state["x"]

@@ -16,7 +16,7 @@ import torch
 from torch import Tensor
 
 from .. import riemann
-from ..bodies import Relation
+from ..bodies import FLUID_FLUID, Relation
 from ..operators import PairCache, PairRate, dot, scatter, small_adjugate, sum_to_i
 from ..state import Kind, State
 from .base import RateTerm, SetTerm
@@ -35,6 +35,7 @@ class PrimitiveGradients(SetTerm):
     """
 
     name = "primitive_gradients"
+    relation = FLUID_FLUID  # fluid neighbours only: the walls' states are the Riemann wall's
     reads = ("rho", "p", "v", "m")
     writes = ("grad_rho", "grad_p", "grad_v")
 
@@ -44,7 +45,7 @@ class PrimitiveGradients(SetTerm):
     def __call__(self, state: State, pc: PairCache):
         (rho_i, rho_j), (p_i, p_j), (v_i, v_j), (m_i, m_j) = (pc.gather(k) for k in ("rho", "p", "v", "m"))
         rij, g, d, n = pc.pairs.rij, pc["gradW"], state.dim, state.n
-        ff = pc["fluid_fluid"].to(g.dtype).unsqueeze(-1)
+        ff = pc.relation_mask.unsqueeze(-1) if pc.relation_mask is not None else torch.ones_like(g[:, :1])
         # renormalised gradient (Randles & Libersky 1996): the moment grad_i W_ij (x) (x_j - x_i)
         # (upper-triangle entries), then the raw difference sums
         upper = [-g[:, k:k + 1] * rij[:, k:] for k in range(d)]
@@ -143,6 +144,8 @@ class RiemannFlux(RateTerm):
 
     name = "riemann_flux"
 
+    relation = FLUID_FLUID  # fluid-wall pairs: RiemannWall
+
     def __init__(self, solve: PairSolver, reconstruction=None, energy: bool = False,
                  name: str = "riemann_flux", volume: str = "mass"):
         if volume not in VOLUMES:
@@ -159,7 +162,7 @@ class RiemannFlux(RateTerm):
         left, right = self.reconstruct(pc, e, (rho_i, rho_j), (u_i, u_j), (p_i, p_j))
         # interface state of the pair's Riemann problem (review eq. 21, or the exact gas solver)
         p_star, u_star = self.solve(*left, *right)
-        g = -pc["dWdr"] * pc["fluid_fluid"].to(e.dtype)  # |grad W|; fluid-wall pairs: see RiemannWall
+        g = -pc["dWdr"]  # |grad W| (fluid-fluid pairs: the relation; fluid-wall pairs: see RiemannWall)
         vol_i, vol_j = _volumes(pc, self.volume)
         # continuity, review eqs. 16-20: 2 rho_i V_j (u_i - u*) |grad W| (j: grad_j W_ji = -grad_i W_ij)
         out = {"drho": PairRate(2.0 * rho_i * vol_j * (u_i - u_star) * g, 2.0 * rho_j * vol_i * (u_star - u_j) * g)}

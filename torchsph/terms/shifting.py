@@ -78,7 +78,8 @@ class ParticleShifting(SetTerm):
         # Sun et al. 2017 (a full shift just below the surface pushes particles up into it: measured, the
         # dam break's mechanical energy rose 0.75 % in its first 0.15 s, 0.08 % with the region)
         surface = (lam < self.lambda_region).to(g.dtype)
-        fluid_pair = pc["fluid_fluid"].to(g.dtype)
+        fluid_i, fluid_j = pc.gather_kind(Kind.FLUID)
+        fluid_pair = (fluid_i & fluid_j).to(g.dtype)
         near = scatter(state.n, p, (surface[p.j] * fluid_pair).unsqueeze(-1), (surface[p.i] * fluid_pair).unsqueeze(-1))
         region = (lam < self.lambda_surface) | (near.squeeze(-1) > 0)
         shift = torch.where(region.unsqueeze(-1), tangential, shift)

@@ -31,6 +31,7 @@ from __future__ import annotations
 import torch
 from torch import Tensor
 
+from ..bodies import FLUID_FLUID, FLUID_RELATION, Relation
 from ..operators import PairCache, dot, scatter
 from ..state import Kind, State
 from .base import RateTerm, SetTerm, Term
@@ -41,9 +42,9 @@ from .base import RateTerm, SetTerm, Term
 NORMAL_THRESHOLD = 0.01
 
 
-def _pair_mask(pc: PairCache, fluid_only: bool) -> Tensor | None:
-    """Fluid-fluid pairs only where walls are present (walls carry no colour)."""
-    return pc["fluid_fluid"].to(pc.pairs.rij.dtype) if fluid_only else None
+def _pair_mask(pc: PairCache) -> Tensor | None:
+    """The relation's pairs: fluid-fluid only where walls are present (walls carry no colour)."""
+    return pc.relation_mask
 
 
 def unit_normal(grad_c: Tensor, h: float, eps: float = NORMAL_THRESHOLD) -> tuple[Tensor, Tensor]:
@@ -67,14 +68,14 @@ class ColourGradient(SetTerm):
     reads = ("colour", "rho", "m")
     writes = ("colour_gradient",)
 
-    def __init__(self, fluid_only: bool = False):
-        self.fluid_only = fluid_only
+    def __init__(self, relation: Relation = FLUID_RELATION):
+        self.relation = relation  # FLUID_FLUID with walls
 
     def __call__(self, state: State, pc: PairCache):
         (c_i, c_j), (rho_i, rho_j), (m_i, m_j) = pc.gather("colour"), pc.gather("rho"), pc.gather("m")
         # (c_j - c_i) grad_i W_ij seen from j is (c_i - c_j) grad_j W_ji: the same vector, other volume
         s = c_j - c_i
-        mask = _pair_mask(pc, self.fluid_only)
+        mask = _pair_mask(pc)
         if mask is not None:
             s = s * mask
         g = s.unsqueeze(-1) * pc["gradW"]
@@ -99,14 +100,14 @@ class InterfaceCurvature(SetTerm):
     reads = ("colour_gradient", "rho", "m")
     writes = ("curvature",)
 
-    def __init__(self, h: float, eps: float = NORMAL_THRESHOLD, fluid_only: bool = False):
-        self.h, self.eps, self.fluid_only = h, eps, fluid_only
+    def __init__(self, h: float, eps: float = NORMAL_THRESHOLD, relation: Relation = FLUID_RELATION):
+        self.h, self.eps, self.relation = h, eps, relation  # FLUID_FLUID with walls
 
     def __call__(self, state: State, pc: PairCache):
         p = pc.pairs
         n_hat, valid = unit_normal(state["colour_gradient"], self.h, self.eps)
         both = valid[p.i] * valid[p.j]
-        mask = _pair_mask(pc, self.fluid_only)
+        mask = _pair_mask(pc)
         if mask is not None:
             both = both * mask
         (rho_i, rho_j), (m_i, m_j) = pc.gather("rho"), pc.gather("m")
@@ -149,4 +150,5 @@ def surface_tension_terms(sigma, h: float, walls: bool = False) -> list[Term]:
                          f"(N/m), got sigma={sigma!r}; set it in the scene's physics (scene.sigma=... for the droplet "
                          f"scene, +scheme.sigma=... on the command line, physics={{'sigma': ...}} in Python), "
                          f"or leave the effect out")
-    return [ColourGradient(walls), InterfaceCurvature(h, fluid_only=walls), SurfaceTensionForce(sigma)]
+    relation = FLUID_FLUID if walls else FLUID_RELATION  # walls carry no colour
+    return [ColourGradient(relation), InterfaceCurvature(h, relation=relation), SurfaceTensionForce(sigma)]
