@@ -498,8 +498,10 @@ def _cell_search(
                 r2 = dk * dk if r2 is None else r2 + dk * dk
             keep = torch.sqrt(r2) < radius
             if linked is not None:
-                group, flat, n_groups = linked
-                keep &= flat.index_select(0, group.index_select(0, p) * n_groups + group.index_select(0, q))
+                # (not `group`: that name counts the offsets expanded together, above)
+                link_group, flat, n_groups = linked
+                keep &= flat.index_select(0, link_group.index_select(0, p) * n_groups
+                                          + link_group.index_select(0, q))
             sel = torch.nonzero(keep).squeeze(1)
             oa = order.index_select(0, p.index_select(0, sel))
             ob = order.index_select(0, q.index_select(0, sel))

@@ -193,19 +193,16 @@ class Solver:
         self.last_pair_count = i.numel()
         if self._built_for != self.neighbours.n_builds:  # the pair list is fixed between builds
             self._built_for = self.neighbours.n_builds
-            # the pairs of each relation that selects from the list and, on CPU, sparse pair-sum matrices
+            # each one-sided relation's pairs (oriented), each masked relation's mask and, on CPU, the
+            # sparse pair-sum matrices
             b_i, b_j = state.body[i], state.body[j]
-            selected = {rel: self._select(table, dest, state.body, i, j) for rel, (table, dest) in self._selected.items()}
+            selected = {rel: select_relation(table, dest, state.body, i, j)
+                        for rel, (table, dest) in self._selected.items()}
             selected.update({rel: table[b_i, b_j].to(self.dtype) for rel, table in self._masked.items()})
             self._per_build = (selected,
                                pair_sum_matrices(i, j, self.scene.n, self.dtype)
                                if self.device.type == "cpu" and i.numel() else None)
         return (i, j) + self._per_build
-
-    @staticmethod
-    def _select(table, dest, body, i, j):
-        """A one-sided relation's pairs in the list, oriented (operators.select_relation)."""
-        return select_relation(table, dest, body, i, j)
 
     def _apply_terms(self, state: State, i, j, selected, reducers) -> State:
         """All terms on the candidate pairs (i, j); the pair geometry is gathered here, so under

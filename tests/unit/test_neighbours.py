@@ -353,3 +353,16 @@ def test_deterministic():
     x = torch.rand(2000, 2, generator=gen, dtype=F64)
     a, b = find_pairs(x, 0.04, box), find_pairs(x, 0.04, box)
     assert torch.equal(a.i, b.i) and torch.equal(a.j, b.j) and torch.equal(a.rij, b.rij)
+
+
+@pytest.mark.parametrize("chunk", [1, 700, None])
+def test_links_hold_when_the_stencil_is_expanded_in_several_groups(chunk):
+    """A small chunk expands the stencil offsets a few at a time (the path of large or 3-D searches)."""
+    from torchsph.neighbours import _cell_search
+    gen = torch.Generator().manual_seed(5)
+    box = Box.from_bounds([0.0] * 3, [1.0] * 3, [False, True, False], dtype=F64)
+    x = torch.rand(400, 3, generator=gen, dtype=F64)
+    links = (torch.randint(0, 2, (400,), generator=gen), torch.tensor([[True, True], [True, False]]))
+    i, j, _ = _cell_search(x, 0.2, box, links, chunk=chunk)
+    b = brute_force_pairs(x, 0.2, box, links=links)
+    assert torch.equal(i, b.i) and torch.equal(j, b.j) and b.count > 0
