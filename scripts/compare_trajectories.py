@@ -5,7 +5,7 @@
     python scripts/compare_trajectories.py compare before.npz after.npz
 
 For every scene and each scheme the README documents for it (scripts/stability_sweep.py's DOCUMENTED,
-less the 67k-particle 3-D dam break), the run's config is composed as the command line composes it,
+less the 67k-particle 3-D dam break), and the dam break with each corrected operator, the run's config is composed as the command line composes it,
 in float64 on one CPU thread, and advanced 200 steps; the particle fields are kept every 50 steps.
 `--ref` records with the code of another commit (a `git worktree`, its own copy of this script) and
 with the working tree, then prints, per run and field, the largest difference relative to the
@@ -25,15 +25,19 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 STEPS, EVERY = 200, 50
 COMPARED = ("x", "v", "rho", "p", "e")  # the fields of the physics (rates and helpers are not compared)
+# the corrected operators (conf operator=...) on the dam break, whose free surface makes them fall back
+CORRECTED = {f"dam_break_2d delta_sph operator={op}": ["scene=dam_break_2d", "scheme=delta_sph", f"operator={op}"]
+             for op in ("cspm", "kgc", "fpm", "fpm2")}
 
 
 def runs(only: str = "") -> list[tuple[str, list[str]]]:
     """(name, overrides) of every compared run whose name contains `only`."""
     sys.path.insert(0, str(ROOT / "scripts"))
     from stability_sweep import DOCUMENTED
-    return [(name, [f"scene={scene}", *overrides]) for scene, by in sorted(DOCUMENTED.items())
-            if scene != "dam_break_3d" for label, overrides in by.items()
-            if only in (name := f"{scene} {label}")]
+    documented = [(name, [f"scene={scene}", *overrides]) for scene, by in sorted(DOCUMENTED.items())
+                  if scene != "dam_break_3d" for label, overrides in by.items()
+                  if only in (name := f"{scene} {label}")]
+    return documented + [(name, overrides) for name, overrides in CORRECTED.items() if only in name]
 
 
 def record(out: Path, only: str = "") -> None:

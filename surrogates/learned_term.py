@@ -118,14 +118,15 @@ def _in_relation(pc, values):
 def record_term(solver, name: str, t_end: float, every: int = 10) -> list[dict]:
     """Run `solver` to t_end with its term `name` recorded every `every` steps (the term is put back
     afterwards); returns the samples: pair inputs, the term's pair vectors f_ij, pair indices, masses."""
-    index = [t.name for t in solver.terms].index(name)
-    term = solver.terms[index]
+    term = next((t for t in solver.terms if t.name == name), None)
+    if term is None:
+        raise ValueError(f"no term {name!r} in this step; its terms: {', '.join(t.name for t in solver.terms)}")
     recorder = _Recorder(term, every, solver.h, solver.physics.rho0)
-    solver.terms[index] = recorder
+    solver.replace_term(name, recorder)
     try:
         solver.run(t_end)
     finally:
-        solver.terms[index] = term
+        solver.replace_term(name, term)
     return recorder.samples
 
 

@@ -58,6 +58,29 @@ OPERATORS = ("sph", "cspm", "kgc", "dfpm", "fpm", "fpm2")
 LEVELS = {"sph": 0, "cspm": 1, "kgc": 2, "dfpm": 2, "fpm": 3, "fpm2": 4}
 
 
+# the per-particle coefficients of each operator (see CorrectedOperator), carried as declared fields
+# correction_<name> from the set term that builds the operator (terms.GradientCorrection) to the terms
+# that use it; fpm2 also keeps the first-order FPM it falls back to
+COEFFICIENTS = {"cspm": ("a", "L"), "kgc": ("L",), "dfpm": ("a", "L"), "fpm": ("a", "b", "c", "L"),
+                "fpm2": ("a", "b", "c", "L", "C")}
+
+
+def coefficient_fields(name: str) -> tuple[str, ...]:
+    """The fields that carry operator `name`'s coefficients (none for plain sph)."""
+    return tuple(f"correction_{k}" for k in COEFFICIENTS.get(name, ()))
+
+
+def from_fields(name: str, state, cache: PairCache) -> CorrectedOperator:
+    """Operator `name` again from the coefficient fields and `operator_level` that its set term wrote into
+    `state`, on `cache`'s pairs with V = m / rho: the same gradients as the operator that was built."""
+    volume, level = state["m"] / state["rho"], state["operator_level"]
+    c = {k: state[f] for k, f in zip(COEFFICIENTS[name], coefficient_fields(name))}
+    if name == "fpm2":  # the first-order fallback's own level is not used by its gradients
+        first = CorrectedOperator("fpm", volume, cache, level.clamp_max(LEVELS["fpm"]), c["a"], c["b"], c["c"], c["L"])
+        return SecondOrderFPM(volume, cache, first, c["C"], level)
+    return CorrectedOperator(name, volume, cache, level, c.get("a"), c.get("b"), c.get("c"), c.get("L"))
+
+
 class Corrected(NamedTuple):
     """What an operator gives for one field: value (N, ...) and gradient (N, ..., d); the
     second-order operator adds the Laplacian (N, ...) and Hessian (N, ..., d, d)."""
@@ -102,7 +125,7 @@ def make_operator(name: str, volume: Tensor | None, pairs: Pairs | PairCache, ke
     if name == "sph":
         return CorrectedOperator(name, volume, cache)
     if name == "fpm2":
-        return SecondOrderFPM(volume, cache, rcond_min, rcond_min_second, min_neighbours)
+        return SecondOrderFPM.build(volume, cache, rcond_min, rcond_min_second, min_neighbours)
     return _first_order(name, volume, cache, rcond_min, min_neighbours)
 
 
@@ -243,6 +266,12 @@ class CorrectedOperator:
             out = out + rw.unsqueeze(-1) * self.c.unsqueeze(1)
         return out.reshape(f.shape + (out.shape[-1],))
 
+    def coefficients(self) -> dict[str, Tensor]:
+        """The coefficient fields of this operator (coefficient_fields), for from_fields to rebuild it."""
+        own = self.first if isinstance(self, SecondOrderFPM) else self
+        values = {k: getattr(own, k) for k in ("a", "b", "c", "L")} | {"C": getattr(self, "C", None)}
+        return {f: values[k] for k, f in zip(COEFFICIENTS[self.name], coefficient_fields(self.name))}
+
     def pair_gradW(self) -> tuple[Tensor, Tensor]:
         """Corrected kernel gradients per pair (P, d): g_i = gradW~ of pair (i, j) seen from i,
         g_j = gradW~ of (j, i) seen from j (plain sph: grad_i W_ij and -grad_i W_ij). The corrected
@@ -355,18 +384,30 @@ class SecondOrderFPM(CorrectedOperator):
     Hessian is zero (see `level`). Uses W only: no second kernel derivative is needed.
     """
 
-    def __init__(self, volume: Tensor, cache: PairCache, rcond_min: float = 1e-2, rcond_min_second: float = 1e-4,
-                 min_neighbours: int | None = None):
-        p, n, d = cache.pairs, volume.shape[0], cache.pairs.rij.shape[-1]
-        self.first = _first_order("fpm", volume, cache, rcond_min, min_neighbours)
-        super().__init__("fpm2", volume, cache)
-        self.d, self.nq = d, d * (d + 1) // 2
-        nb = 1 + d + self.nq
+    def __init__(self, volume: Tensor, cache: PairCache, first: CorrectedOperator, C: Tensor, level: Tensor):
+        """From its coefficients: the first-order FPM it falls back to, the inverse normal matrices C
+        (N, nb, nb) and the level of each particle (`build` computes them)."""
+        super().__init__("fpm2", volume, cache, level)
+        d = cache.pairs.rij.shape[-1]
         dt, dev = volume.dtype, volume.device
+        self.first, self.C, self.ok = first, C, level == LEVELS["fpm2"]
+        self.d, self.nq = d, d * (d + 1) // 2
         qa, qb = _upper(d)
         self._qa, self._qb = qa.to(dev), qb.to(dev)
         # parity of each basis function: phi(-xi) = parity * phi(xi)
         self._parity = torch.cat([torch.ones(1), -torch.ones(d), torch.ones(self.nq)]).to(dtype=dt, device=dev)
+        # scaled unknowns [f~ - f, h grad f, h^2 H_ab]: divide by these
+        powers = torch.cat([torch.zeros(1), torch.ones(d), torch.full((self.nq,), 2.0)]).to(dtype=dt, device=dev)
+        self._unscale = cache.h ** powers
+
+    @classmethod
+    def build(cls, volume: Tensor, cache: PairCache, rcond_min: float = 1e-2, rcond_min_second: float = 1e-4,
+              min_neighbours: int | None = None) -> SecondOrderFPM:
+        p, n, d = cache.pairs, volume.shape[0], cache.pairs.rij.shape[-1]
+        first = _first_order("fpm", volume, cache, rcond_min, min_neighbours)
+        self = cls(volume, cache, first, None, first.level)  # the basis, before C is known
+        nb = 1 + d + self.nq
+        dt, dev = volume.dtype, volume.device
         phi = self._basis(p.rij / cache.h)  # phi at x_i - x_j, as seen from j; i sees parity * phi
         w = cache["W"]
         ea, eb = _upper(nb)
@@ -393,12 +434,8 @@ class SecondOrderFPM(CorrectedOperator):
         scale = root[:, :, None] * root[:, None, :]
         eye = torch.eye(nb, dtype=dt, device=dev).expand(n, nb, nb)
         # (N, nb, nb) inverse for the scaled unknowns; identity where the particle falls back
-        self.C = torch.linalg.inv(torch.where(ok[:, None, None], A / scale, eye)) / scale
-        self.ok = ok
-        # scaled unknowns [f~ - f, h grad f, h^2 H_ab]: divide by these
-        powers = torch.cat([torch.zeros(1), torch.ones(d), torch.full((self.nq,), 2.0)]).to(dtype=dt, device=dev)
-        self._unscale = cache.h ** powers
-        self._level = torch.where(ok, LEVELS["fpm2"], self.first.level)
+        C = torch.linalg.inv(torch.where(ok[:, None, None], A / scale, eye)) / scale
+        return cls(volume, cache, first, C, torch.where(ok, LEVELS["fpm2"], first.level))
 
     def _basis(self, xi: Tensor) -> Tensor:
         """[1, xi_a, xi_a xi_b / (1 + [a == b])] (P, nb) for scaled offsets xi (P, d)."""

@@ -5,7 +5,8 @@ positions with what is registered as a drift rate, and applies registered positi
 trajectory, ParaView and checkpoint writers take names and units from here. A term that introduces a
 field declares it with `register` (the solver refuses a step whose fields are not declared).
 
-Shapes: "scalar" (N,), "vector" (N, d), "tensor" (N, d, d), "index" (N,) integers.
+Shapes: "scalar" (N,), "vector" (N, d), "tensor" (N, d, d), "matrix" (N, k, k) of a size of its own,
+"index" (N,) integers.
 """
 from __future__ import annotations
 
@@ -30,6 +31,8 @@ class Field:
     integrated_by: the particle kinds whose `of` field the rate advances (others keep what the terms set).
     always:  a rate every step holds, zero where no term writes it (dv, drho).
     start:   a field the integrator provides, equal to this other field at the start (v_transport = v).
+    saved:   written to trajectory.h5 and ParaView (False: coefficients internal to one evaluation, which
+             the next one computes again; checkpoints keep every field).
     """
 
     name: str
@@ -41,6 +44,7 @@ class Field:
     integrated_by: tuple[Kind, ...] = (Kind.FLUID,)
     always: bool = False
     start: str | None = None
+    saved: bool = True
 
 
 FIELDS: dict[str, Field] = {}
@@ -93,6 +97,13 @@ for _f in (
     Field("grad_p", "vector", "Pa/m", "pressure_gradient", role="auxiliary"),
     Field("grad_v", "tensor", "1/s", "velocity_gradient", role="auxiliary"),
     Field("operator_level", "index", "1", "operator_level", role="auxiliary"),
+    # a corrected operator's coefficients (corrections.COEFFICIENTS): the value's a, b and the gradient's
+    # c, L, which weigh V_j W_ij and V_j grad W_ij; fpm2's inverse normal matrices (entries of mixed units)
+    Field("correction_a", "scalar", "1", "correction_a", role="auxiliary", saved=False),
+    Field("correction_b", "vector", "m", "correction_b", role="auxiliary", saved=False),
+    Field("correction_c", "vector", "1/m", "correction_c", role="auxiliary", saved=False),
+    Field("correction_L", "tensor", "1", "correction_L", role="auxiliary", saved=False),
+    Field("correction_C", "matrix", "1", "correction_C", role="auxiliary", saved=False),
     Field("vol", "scalar", "m^d", "particle_volume", role="auxiliary"),
     Field("colour", "scalar", "1", "colour"),
     Field("colour_gradient", "vector", "1/m", "colour_gradient", role="auxiliary"),

@@ -114,7 +114,6 @@ class PairCache:
         self.pairs, self.state, self.kernel, self.h = pairs, state, kernel, h
         self._values: dict[str, Tensor] = {}
         self._gathered: dict[str, tuple[Tensor, Tensor]] = {}
-        self.shared: dict[str, object] = {}  # per-step objects a set term builds for later terms
 
     relation_mask: Tensor | None = None  # (P,) 1/0 on a masked view (see `masked`); None: every pair counts
 

@@ -105,7 +105,8 @@ class RunFiles:
         if missing:
             raise ConfigError(f"output.probe_fields: {missing[0]!r} is not a field of this run; allowed: "
                               f"{', '.join(solver.fields)}")
-        self.saved = [FIELDS[k] for k in solver.fields if FIELDS[k].role != "static"]  # the constants: once
+        # the constants are written once; a step's internal coefficients not at all
+        self.saved = [FIELDS[k] for k in solver.fields if FIELDS[k].role != "static" and FIELDS[k].saved]
         fields = {f.output: (tuple(state[f.name].shape[1:]), f.unit) for f in self.saved}
         # the body of each particle and the scene's other constants (conductivity, ...), written once
         static = {"body": (state.body, "1")} | {FIELDS[k].output: (state[k], FIELDS[k].unit) for k in solver.fields

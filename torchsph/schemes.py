@@ -18,6 +18,7 @@ from . import eos as eos_module
 from . import riemann
 from .bodies import FLUID_FLUID, FLUID_RELATION, Body, Relation
 from .corrections import OPERATORS
+from .stages import Stage, stages
 from .terms import (ArtificialViscosity, Continuity, DensityDiffusion, EquationOfState, GradientCorrection, Gravity,
                     LaminarViscosity, PressureForce, RenormalisedDensityGradient, SetTerm, Term,
                     WallGhostVelocity, WallPressure)
@@ -141,7 +142,7 @@ EFFECTS: dict[str, Callable[[Physics, Context], list[Term]]] = {
     "delta_velocity_diffusion": _viscous(lambda ph, c: ArtificialViscosity(
         ph.alpha_delta, ph.c0, ph.h, False, c.viscous_velocity, c.viscous_relation)),
     "delta_density_diffusion": lambda ph, ctx: [
-        RenormalisedDensityGradient(corrected=ph.operator != "sph"), DensityDiffusion(ph.delta, ph.c0, ph.h)],
+        RenormalisedDensityGradient(operator=ph.operator), DensityDiffusion(ph.delta, ph.c0, ph.h)],
     # for a gas the Riemann flux carries the energy equation itself
     "energy": lambda ph, ctx: [] if ctx.riemann and ph.gas else [ThermalEnergy()],
     "heat_conduction": lambda ph, ctx: [IsothermalWall(), HeatFluxWall(), HeatConduction(ph.h)],
@@ -167,10 +168,10 @@ def effects_of(scene_effects: Sequence[str], scheme: str, extra: Sequence[str] =
     return out
 
 
-def build_terms(effects: Sequence[str], physics: Physics, bodies: Sequence[Body]) -> list[Term]:
-    """The ordered term list: set terms (EOS, wall model, effect set terms), then rate terms; a term
-    whose relation has no destination among `bodies` (the fluid terms of a scene without fluid) is not
-    built."""
+def build_stages(effects: Sequence[str], physics: Physics, bodies: Sequence[Body]) -> tuple[Stage, Stage]:
+    """The step's stages (torchsph.stages): the set terms in the order their fields call for, then the
+    rate terms. A term whose relation has no destination among `bodies` (the fluid terms of a scene
+    without fluid) is not built."""
     has_walls = any(b.role == "wall" for b in bodies)
     if physics.slip not in SLIP:
         raise ValueError(f"slip must be one of {SLIP}, got {physics.slip!r}")
@@ -188,6 +189,11 @@ def build_terms(effects: Sequence[str], physics: Physics, bodies: Sequence[Body]
     # the fluid's own equations, unless an effect discretises them in another form: the Riemann flux
     # (continuity, pressure force and walls), summation density (the density from the positions)
     density_summed = any("rho" in t.from_positions for t in from_effects)
+    core: list[Term] = [EquationOfState(eos)]
+    core += [] if ctx.riemann or density_summed else [Continuity()]
+    core += [] if ctx.riemann else [PressureForce(physics.operator)]
+    for t in core:
+        t.effect = "core"
     wall_terms: list[Term] = []
     if has_walls and not ctx.riemann:
         wall_terms.append(WallPressure(eos, physics.g, physics.wall_acceleration,
@@ -196,27 +202,19 @@ def build_terms(effects: Sequence[str], physics: Physics, bodies: Sequence[Body]
         wall_terms.append(WallGhostVelocity())
     for t in wall_terms:
         t.effect = "walls"
-    if physics.operator != "sph":  # after the wall model: wall densities enter the volumes m / rho
+    if physics.operator != "sph":
         wall_terms.append(GradientCorrection(physics.operator))
         wall_terms[-1].effect = "corrected_operator"
-    core_sets = [EquationOfState(eos)]
-    core_rates = ([] if ctx.riemann or density_summed else [Continuity()]) + (
-        [] if ctx.riemann else [PressureForce(physics.operator != "sph")])
-    for t in core_sets + core_rates:
-        t.effect = "core"
-    # a density set term (summation density) runs first: the pressure and the walls follow from it
-    densities = [t for t in from_effects if "rho" in t.from_positions]
-    sets = [t for t in from_effects if isinstance(t, SetTerm) and t not in densities]
-    rates = [t for t in from_effects if not isinstance(t, SetTerm)]
-    terms = [t for t in densities + core_sets + wall_terms + sets + core_rates + rates if t.relation.acts_on(bodies)]
+    terms = [t for t in core + wall_terms + from_effects if t.relation.acts_on(bodies)]
     if not getattr(eos, "barotropic", True) and any(isinstance(t, WallPressure) for t in terms):
         raise ValueError(f"the {physics.eos} equation of state has no density rho(p), which the Adami wall "
                          f"pressure needs; use scheme riemann or riemann_first_order (one-sided Riemann walls)")
-    return terms
+    return stages(terms, bodies)
 
 
 def check_inputs(terms: Sequence[Term], provided: set[str]) -> None:
-    """Refuse a step whose terms read a field that neither the scene nor an earlier term provides."""
+    """Refuse a step whose terms (in the order they run) read a field that neither the scene nor an
+    earlier set term provides."""
     available = set(provided)
     for term in terms:
         for name in term.reads:

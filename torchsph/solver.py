@@ -21,9 +21,9 @@ from .kernels import get_kernel
 from .neighbours import Box, NeighbourList, pairs_from_indices
 from .operators import PairCache, PairRate, pair_sum_matrices, scatter_all, select_relation
 from .scenes.base import Scene
-from .schemes import Physics, build_terms, check_inputs, effects_of
+from .schemes import Physics, build_stages, check_inputs, effects_of
+from .stages import stages
 from .state import Kind, State
-from .terms import SetTerm
 
 # default smoothing length over spacing per kernel: a support of 3 dx, where the lattice moment
 # sum_j V_j r_ji (x) grad W_ij is within 0.3 % of the identity (Wendland at 2.6 dx: 2.6 % off)
@@ -64,7 +64,7 @@ class Solver:
         if refused:
             raise ValueError(f"scene {scene.name} refuses effect {refused[0]} (of scheme {scheme} or effects=): "
                              f"{scene.unsuited[refused[0]]}")
-        self.terms = build_terms(self.effects, self.physics, scene.bodies)
+        self.stages = build_stages(self.effects, self.physics, scene.bodies)
         check_inputs(self.terms, self._provided)
         self.timestep = AdaptiveTimeStep(self.h, self.physics.c0, self.physics.nu, **(cfl or {}),
                                          terms=tuple(t for t in self.terms if hasattr(t, "time_step_limit")))
@@ -89,6 +89,11 @@ class Solver:
         self.initial_totals = {k: v.detach().clone() for k, v in fluid_totals(self.state, self.physics.g).items()}
 
     # ---- construction ----
+    @property
+    def terms(self) -> tuple:
+        """Every term of the step, in the order they run (the set stage, then the rate stage)."""
+        return tuple(t for stage in self.stages for t in stage.terms)
+
     @property
     def fields(self) -> tuple[str, ...]:
         """Every field the step reads or writes: what the state allocates, writers store, checkpoints keep."""
@@ -136,7 +141,8 @@ class Solver:
         old = self.terms[index]
         if "effect" not in vars(term):  # the effect that put the old term in the step
             term.effect = old.effect
-        self.terms = self.terms[:index] + [term] + self.terms[index + 1:]
+        terms = list(self.terms)
+        self.stages = stages(terms[:index] + [term] + terms[index + 1:], self.scene.bodies)
         check_inputs(self.terms, self._provided)
         before = self.links
         self._relate()  # the new term may ask for other pairs
@@ -221,10 +227,10 @@ class Solver:
 
         rates: dict[str, torch.Tensor] = {}
         pair_rates: dict[tuple, list] = {}  # (relation, rate) -> pair rates, scattered on that relation's pairs
-        for term in self.terms:
+        for stage, term in ((stage, term) for stage in self.stages for term in stage.terms):
             pc = cache_of(term.relation) if term.uses_pairs else None
             out = self._timed(term.name, term, state, pc) if timed else term(state, pc)
-            if isinstance(term, SetTerm):
+            if stage.sets:
                 state = state.replace(fields=out)
                 for c in caches.values():
                     c.refresh(state, out)

@@ -47,10 +47,12 @@ def test_fpm_density_gradient_is_exact_for_a_linear_field_where_plain_renormalis
     state = State({"x": x, "rho": rho, "m": torch.full_like(rho, 10.0)}, torch.zeros_like(s.state.kind))
     pairs = s.neighbours.pairs(x)
     pc = PairCache(pairs, state, s.kernel, s.h)
-    level = GradientCorrection("fpm")(state, pc)["operator_level"]
+    coefficients = GradientCorrection("fpm")(state, pc)
+    level = coefficients["operator_level"]
+    state = state.replace(fields=coefficients)
     exact = torch.tensor([3.0, -2.0], dtype=x.dtype)
     full = level == 3
-    grad = RenormalisedDensityGradient(corrected=True)(state, pc)["grad_rho"]
+    grad = RenormalisedDensityGradient(operator="fpm")(state, pc)["grad_rho"]
     assert full.float().mean() > 0.5  # the outer wall layers have truncated supports and may fall back
     assert (grad[full] - exact).abs().max() < 1e-9
     plain = RenormalisedDensityGradient()(state, PairCache(pairs, state, s.kernel, s.h))["grad_rho"]

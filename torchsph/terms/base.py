@@ -26,7 +26,10 @@ from ..state import State
 class Term:
     name: ClassVar[str]
     reads: ClassVar[tuple[str, ...]] = ()
-    writes: ClassVar[tuple[str, ...]] = ()
+    writes: ClassVar[tuple[str, ...]] = ()  # on the relation's destination bodies (torchsph.stages)
+    # of `reads`, those read on the destination particles only, not of their neighbours (the stage
+    # order then waits only for writers of them on the destination bodies)
+    reads_own: ClassVar[tuple[str, ...]] = ()
     uses_pairs: ClassVar[bool] = True
     relation: Relation = FLUID_RELATION
     effect: str = "core"  # the effect that put this term in the step (set by the scheme builder)

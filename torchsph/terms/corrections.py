@@ -3,25 +3,26 @@ from __future__ import annotations
 
 import torch
 
-from ..corrections import LEVELS, make_operator
+from ..corrections import LEVELS, coefficient_fields, make_operator
 from ..operators import PairCache
 from ..state import Kind, State
 from .base import SetTerm
 
 
 class GradientCorrection(SetTerm):
-    """Builds the corrected operator `name` (corrections.OPERATORS) from V = m / rho over all pairs
-    and shares it through the pair cache (`pc.shared["correction"]`), so the pressure force and the
-    density gradient use the same corrected kernel gradients. Writes the operator level each particle
-    used (corrections.LEVELS), so fallbacks at free surfaces are visible, and counts the fluid
-    particle-steps that fell back (`counters`, which the run's summary reports)."""
+    """Builds the corrected operator `name` (corrections.OPERATORS) from V = m / rho over all pairs and
+    writes its per-particle coefficients as declared fields (corrections.coefficient_fields), from which
+    the pressure force and the density gradient rebuild it (corrections.from_fields), so both use the
+    same corrected kernel gradients. Writes the operator level each particle used (corrections.LEVELS),
+    so fallbacks at free surfaces are visible, and counts the fluid particle-steps that fell back
+    (`counters`, which the run's summary reports)."""
 
     name = "gradient_correction"
     reads = ("rho", "m")
-    writes = ("operator_level",)
 
     def __init__(self, operator: str):
         self.operator, self.level = operator, LEVELS[operator]
+        self.writes = ("operator_level",) + coefficient_fields(operator)
         self.fallback_particle_steps = torch.zeros((), dtype=torch.long)  # a tensor: no sync per step
 
     def after_step(self, state: State) -> None:
@@ -34,5 +35,4 @@ class GradientCorrection(SetTerm):
 
     def __call__(self, state: State, pc: PairCache):
         op = make_operator(self.operator, None, pc)
-        pc.shared["correction"] = op
-        return {"operator_level": op.level}
+        return {"operator_level": op.level, **op.coefficients()}

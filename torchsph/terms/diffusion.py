@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import torch
 
+from ..corrections import coefficient_fields, from_fields
 from ..operators import PairCache, PairRate, dot, scatter, small_adjugate
 from ..state import Kind, State
 from .base import RateTerm, SetTerm
@@ -23,20 +24,23 @@ class RenormalisedDensityGradient(SetTerm):
     Antuono et al. 2010 eq. 5). Sums run over fluid and wall neighbours: wall densities come from the
     wall model's extrapolation, so a hydrostatic field stays linear across the wall and its gradient
     is exact there. Where L_i^-1 is near-singular (few neighbours at a free surface) the plain
-    difference gradient is used instead. corrected: use the step's chosen correction instead.
+    difference gradient is used instead. operator: a corrected operator (corrections.OPERATORS) in place
+    of L_i, from the coefficients the step's GradientCorrection wrote.
     """
 
     name = "renormalised_density_gradient"
     reads = ("rho", "m")
     writes = ("grad_rho",)
 
-    def __init__(self, det_min: float = 1e-2, corrected: bool = False):
-        self.det_min, self.corrected = det_min, corrected
+    def __init__(self, det_min: float = 1e-2, operator: str = "sph"):
+        self.det_min, self.operator = det_min, operator
+        if operator != "sph":
+            self.reads = ("rho", "m", "operator_level") + coefficient_fields(operator)
 
     def __call__(self, state: State, pc: PairCache):
         fluid = state.is_kind(Kind.FLUID).unsqueeze(-1)
-        if self.corrected:  # the step's chosen correction (GradientCorrection) in place of L_i
-            grad = pc.shared["correction"].gradient("rho")
+        if self.operator != "sph":
+            grad = from_fields(self.operator, state, pc).gradient("rho")
             return {"grad_rho": torch.where(fluid, grad, torch.zeros_like(grad))}
         (rho_i, rho_j), (m_i, m_j) = pc.gather("rho"), pc.gather("m")
         rij, d = pc.pairs.rij, state.dim

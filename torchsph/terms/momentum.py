@@ -5,6 +5,7 @@ from typing import Sequence
 
 import torch
 
+from ..corrections import coefficient_fields, from_fields
 from ..operators import PairCache, PairRate
 from ..state import Kind, State
 from .base import RateTerm, SetTerm
@@ -31,15 +32,18 @@ class PressureForce(RateTerm):
     """dv_i/dt = -sum_j m_j (p_i + p_j) / (rho_i rho_j) grad_i W_ij (review eq. 13b).
 
     The pair force is antisymmetric, so sum_i m_i dv_i = 0 to round-off (momentum conserved).
-    corrected: use the step's corrected kernel gradients (terms.corrections.GradientCorrection).
+    operator: a corrected operator (corrections.OPERATORS) whose kernel gradients replace grad W, from
+    the coefficients the step's GradientCorrection wrote; "sph": the plain kernel gradient.
     """
 
     name = "pressure_force"
     reads = ("p", "rho", "m")
     writes = ("dv",)
 
-    def __init__(self, corrected: bool = False):
-        self.corrected = corrected
+    def __init__(self, operator: str = "sph"):
+        self.operator, self.corrected = operator, operator != "sph"
+        if self.corrected:
+            self.reads = ("p", "rho", "m", "operator_level") + coefficient_fields(operator)
 
     def __call__(self, state: State, pc: PairCache):
         (p_i, p_j), (rho_i, rho_j), (m_i, m_j) = pc.gather("p"), pc.gather("rho"), pc.gather("m")
@@ -47,7 +51,7 @@ class PressureForce(RateTerm):
         if self.corrected:
             # corrected kernel gradients grad~_i W_ij = L_i grad_i W_ij (Bonet & Lok 1999) seen from each
             # end; they are no longer antisymmetric, so momentum is conserved only to the correction
-            g_i, g_j = pc.shared["correction"].pair_gradW()
+            g_i, g_j = from_fields(self.operator, state, pc).pair_gradW()
             return {"dv": PairRate(-m_j.unsqueeze(-1) * coef * g_i, -m_i.unsqueeze(-1) * coef * g_j)}
         f = coef * pc["gradW"]
         return {"dv": PairRate(-m_j.unsqueeze(-1) * f, m_i.unsqueeze(-1) * f)}

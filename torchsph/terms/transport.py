@@ -108,7 +108,7 @@ class SummationDensity(SetTerm):
     A stretched lattice is off again (+0.37 % at aspect 25:16), which the normalisation cannot help."""
 
     name = "summation_density"
-    reads = ("rho", "m")
+    reads = reads_own = ("m",)  # the neighbours' positions only: walls keep the density they have
     writes = ("rho",)
     from_positions = ("rho",)
 
