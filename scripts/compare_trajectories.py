@@ -24,7 +24,7 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
 STEPS, EVERY = 200, 50
-COMPARED = ("x", "v", "rho", "p", "e")  # the fields of the physics (rates and helpers are not compared)
+COMPARED = ("x", "v", "rho", "p", "e", "T")  # the fields of the physics (rates and helpers are not compared)
 # the corrected operators (conf operator=...) on the dam break, whose free surface makes them fall back
 CORRECTED = {f"dam_break_2d delta_sph operator={op}": ["scene=dam_break_2d", "scheme=delta_sph", f"operator={op}"]
              for op in ("cspm", "kgc", "fpm", "fpm2")}

@@ -12,8 +12,6 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from .state import Kind
-
 ROLES = ("state", "static", "rate", "drift", "position_correction", "auxiliary")
 
 
@@ -28,7 +26,7 @@ class Field:
              "position_correction" (a displacement added after the step: particle shifting),
              "auxiliary" (computed by set terms for later terms: gradients, ghost velocities).
     of:      for a rate or drift, the field it advances.
-    integrated_by: the particle kinds whose `of` field the rate advances (others keep what the terms set).
+    integrated_by: the body roles whose `of` field the rate advances (others keep what the terms set).
     always:  a rate every step holds, zero where no term writes it (dv, drho).
     start:   a field the integrator provides, equal to this other field at the start (v_transport = v).
     saved:   written to trajectory.h5 and ParaView (False: coefficients internal to one evaluation, which
@@ -41,7 +39,7 @@ class Field:
     output: str
     role: str = "state"
     of: str | None = None
-    integrated_by: tuple[Kind, ...] = (Kind.FLUID,)
+    integrated_by: tuple[str, ...] = ("fluid",)
     always: bool = False
     start: str | None = None
     saved: bool = True

@@ -20,7 +20,7 @@ from torch import Tensor
 
 from .kernels import Kernel
 from .neighbours import Pairs
-from .state import Kind, State
+from .state import State
 
 
 def scatter(n: int, pairs: Pairs, to_i: Tensor, to_j: Tensor) -> Tensor:
@@ -192,10 +192,11 @@ class PairCache:
             self._values[key] = dot(self.difference(field), self.pairs.rij)
         return self._values[key]
 
-    def gather_kind(self, kind: Kind) -> tuple[Tensor, Tensor]:
-        key = f"kind={int(kind)}"
+    def gather_destinations(self, relation) -> tuple[Tensor, Tensor]:
+        """(at_i, at_j): whether each end of each pair is a destination of `relation` (bodies.Relation)."""
+        key = f"destinations of {relation}"
         if key not in self._gathered:
-            mask = self.state.is_kind(kind)
+            mask = self.state.destinations(relation)
             self._gathered[key] = (mask[self.pairs.i], mask[self.pairs.j])
         return self._gathered[key]
 

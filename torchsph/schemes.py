@@ -148,7 +148,7 @@ EFFECTS: dict[str, Callable[[Physics, Context], list[Term]]] = {
     "heat_conduction": lambda ph, ctx: [IsothermalWall(), HeatFluxWall(), HeatConduction(ph.h)],
     "splash_tension_release": lambda ph, ctx: [SplashTensionRelease(ph.rho0, ph.c0, ph.h, ph.support)],
     "surface_tension": lambda ph, ctx: surface_tension_terms(ph.sigma, ph.h, ctx.walls),
-    "shifting": lambda ph, ctx: [ParticleShifting(ph.h, ph.dx, ph.shift_cfl * ph.u_ref / ph.c0, walls=ctx.walls)],
+    "shifting": lambda ph, ctx: [ParticleShifting(ph.h, ph.dx, ph.shift_cfl * ph.u_ref / ph.c0)],
     "transport_velocity": lambda ph, ctx: [
         TransportVelocity(5.0 * ph.rho0 * ph.c0 ** 2 if ph.transport_pressure is None else ph.transport_pressure),
         ArtificialStress(), SummationDensity(ph.dx)],

@@ -266,8 +266,9 @@ class Solver:
         if self._compiled is None:
             new = self._advance(state, dt)
         else:
-            for kind in (Kind.FLUID, Kind.WALL):
-                state.is_kind(kind)  # fill the mask cache outside the compiled graphs
+            for term in self.terms:
+                state.destinations(term.relation)  # fill the mask cache outside the compiled graphs
+            state.is_kind(Kind.FLUID)  # the time step's and the diagnostics' fluid
             state.moving()
             for f in FIELDS.values():
                 if f.role == "rate" and f.name in state:

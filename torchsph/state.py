@@ -59,14 +59,30 @@ class State:
             self._masks[kind] = self.kind == kind
         return self._masks[kind]
 
-    def integrating(self, name: str, kinds) -> Tensor:
-        """(N,) bool: the particles that integrate field `name`: those of `kinds` (the field's
-        registration) whose body does not hold the field fixed (bodies.Body.fixed). Cached like is_kind."""
-        key = ("integrates", name, tuple(kinds))
-        if key not in self._masks:
-            mask = self.is_kind(kinds[0])
-            for kind in kinds[1:]:
+    def of_roles(self, roles) -> Tensor:
+        """(N,) bool: the particles of the bodies with one of `roles` (or named so); a state without
+        bodies (a hand-made test state) takes the particle kinds of the roles. Cached like is_kind."""
+        if not self.bodies:
+            from .bodies import ROLE_KINDS
+            mask = torch.zeros_like(self.kind, dtype=torch.bool)
+            for kind in dict.fromkeys(ROLE_KINDS[r] for r in roles if r in ROLE_KINDS):
                 mask = mask | self.is_kind(kind)
+            return mask
+        return self.of_bodies(torch.tensor([b.role in roles or b.name in roles for b in self.bodies]))
+
+    def destinations(self, relation) -> Tensor:
+        """(N,) bool: the particles a term with this relation (bodies.Relation) computes for, its
+        destinations. Cached like is_kind."""
+        if not self.bodies:
+            return self.of_roles(relation.dest)
+        return self.of_bodies(relation.ends(self.bodies)[0])
+
+    def integrating(self, name: str, roles) -> Tensor:
+        """(N,) bool: the particles that integrate field `name`: those of the bodies with `roles` (the
+        field's registration) that do not hold the field fixed (bodies.Body.fixed). Cached like is_kind."""
+        key = ("integrates", name, tuple(roles))
+        if key not in self._masks:
+            mask = self.of_roles(roles)
             fixed = [index for index, b in enumerate(self.bodies) if name in b.fixed]
             if fixed:
                 mask = mask & ~torch.isin(self.body, torch.tensor(fixed, device=self.body.device))

@@ -57,7 +57,7 @@ class Heating(RateTerm):
 def test_a_registered_rate_is_integrated_on_the_kinds_that_integrate_it(monkeypatch):
     monkeypatch.setitem(FIELDS, "T", Field("T", "scalar", "K", "temperature"))
     monkeypatch.setitem(FIELDS, "dT", Field("dT", "scalar", "K/s", "temperature_rate", role="rate", of="T",
-                                            integrated_by=(Kind.FLUID, Kind.WALL)))
+                                            integrated_by=("fluid", "wall")))
     monkeypatch.setitem(schemes.EFFECTS, "heating", lambda ph, walls: [Heating()])
     scene = make_scene("hydrostatic_tank", dx=0.1)
     scene.fields["T"] = torch.full_like(scene.fields["rho"], 300.0)

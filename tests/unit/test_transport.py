@@ -5,7 +5,6 @@ import torch
 from torchsph.operators import scatter
 from torchsph.scenes import make_scene
 from torchsph.solver import Solver
-from torchsph.state import Kind
 
 DX = 0.05
 

@@ -27,7 +27,7 @@ import torch
 from ..bodies import ROLES, Relation
 from ..fields import Field, register
 from ..operators import PairCache, PairRate, sum_to_i
-from ..state import Kind, State
+from ..state import State
 from .base import RateTerm, SetTerm
 
 # every body that conducts: any role, as long as its material gives a conductivity
@@ -35,7 +35,7 @@ CONDUCTING = Relation(dest=ROLES, src=ROLES, material="conductivity")
 
 register(Field("T", "scalar", "K", "temperature"))
 register(Field("dT", "scalar", "K/s", "temperature_rate", role="rate", of="T",
-               integrated_by=(Kind.FLUID, Kind.WALL, Kind.MOVING_WALL, Kind.SOLID)))
+               integrated_by=("fluid", "wall", "moving_wall", "solid")))
 register(Field("conductivity", "scalar", "W/(m K)", "conductivity", role="static"))
 register(Field("heat_capacity", "scalar", "J/K", "heat_capacity", role="static"))
 register(Field("wall_distance", "scalar", "m", "wall_distance", role="static"))

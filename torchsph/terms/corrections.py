@@ -5,7 +5,7 @@ import torch
 
 from ..corrections import LEVELS, coefficient_fields, make_operator
 from ..operators import PairCache
-from ..state import Kind, State
+from ..state import State
 from .base import SetTerm
 
 
@@ -27,7 +27,7 @@ class GradientCorrection(SetTerm):
 
     def after_step(self, state: State) -> None:
         """Called by the run loop after each step: count the fluid particles whose operator fell back."""
-        fell = (state["operator_level"] < self.level) & state.is_kind(Kind.FLUID)
+        fell = (state["operator_level"] < self.level) & state.destinations(self.relation)
         self.fallback_particle_steps = self.fallback_particle_steps + fell.sum()
 
     def counters(self) -> dict:

@@ -5,7 +5,7 @@ import torch
 
 from ..corrections import coefficient_fields, from_fields
 from ..operators import PairCache, PairRate, dot, scatter, small_adjugate
-from ..state import Kind, State
+from ..state import State
 from .base import RateTerm, SetTerm
 
 
@@ -38,7 +38,7 @@ class RenormalisedDensityGradient(SetTerm):
             self.reads = ("rho", "m", "operator_level") + coefficient_fields(operator)
 
     def __call__(self, state: State, pc: PairCache):
-        fluid = state.is_kind(Kind.FLUID).unsqueeze(-1)
+        fluid = state.destinations(self.relation).unsqueeze(-1)
         if self.operator != "sph":
             grad = from_fields(self.operator, state, pc).gradient("rho")
             return {"grad_rho": torch.where(fluid, grad, torch.zeros_like(grad))}
@@ -55,7 +55,7 @@ class RenormalisedDensityGradient(SetTerm):
         moment = sums[:, _symmetric_columns(d, rij.device)].view(-1, d, d)
         raw = sums[:, d * (d + 1) // 2:]
         adj, det = small_adjugate(moment)
-        ok = (det.abs() > self.det_min) & state.is_kind(Kind.FLUID)
+        ok = (det.abs() > self.det_min) & state.destinations(self.relation)
         inverse = adj / torch.where(ok, det, torch.ones_like(det))[:, None, None]
         grad = (inverse @ raw.unsqueeze(-1)).squeeze(-1)
         return {"grad_rho": torch.where(fluid, torch.where(ok.unsqueeze(-1), grad, raw), torch.zeros_like(raw))}
@@ -80,7 +80,7 @@ class DensityDiffusion(RateTerm):
 
     def __call__(self, state: State, pc: PairCache):
         (rho_i, rho_j), (m_i, m_j), (gr_i, gr_j) = pc.gather("rho"), pc.gather("m"), pc.gather("grad_rho")
-        f_i, f_j = pc.gather_kind(Kind.FLUID)
+        f_i, f_j = pc.gather_destinations(self.relation)
         rij = pc.pairs.rij
         gi, gj = dot(gr_i, rij), dot(gr_j, rij)
         # with grad_i W_ij = F_ij r_ij: psi_ij . grad_i W_ij = F_ij [-2 (rho_j - rho_i) - (g_i + g_j) . r_ij]

@@ -7,7 +7,7 @@ import torch
 
 from ..corrections import coefficient_fields, from_fields
 from ..operators import PairCache, PairRate
-from ..state import Kind, State
+from ..state import State
 from .base import RateTerm, SetTerm
 
 
@@ -70,4 +70,4 @@ class Gravity(RateTerm):
     def __call__(self, state: State, pc: PairCache | None):
         x = state["x"]
         g = torch.tensor(self.g, dtype=x.dtype, device=x.device)
-        return {"dv": state.is_kind(Kind.FLUID).to(x.dtype).unsqueeze(-1) * g}
+        return {"dv": state.destinations(self.relation).to(x.dtype).unsqueeze(-1) * g}

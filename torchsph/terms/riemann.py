@@ -18,7 +18,7 @@ from torch import Tensor
 from .. import riemann
 from ..bodies import FLUID_FLUID, Relation
 from ..operators import PairCache, PairRate, dot, scatter, small_adjugate, sum_to_i
-from ..state import Kind, State
+from ..state import State
 from .base import RateTerm, SetTerm
 from .diffusion import _symmetric_columns
 
@@ -56,7 +56,7 @@ class PrimitiveGradients(SetTerm):
         k0 = d * (d + 1) // 2
         moment = sums[:, _symmetric_columns(d, g.device)].view(-1, d, d)
         adj, det = small_adjugate(moment)
-        fluid = state.is_kind(Kind.FLUID)
+        fluid = state.destinations(self.relation)
         ok = (det.abs() > self.det_min) & fluid
         inverse = adj / torch.where(ok, det, torch.ones_like(det))[:, None, None]
         inverse = inverse * ok.to(g.dtype)[:, None, None]  # zero gradients where L_i is unusable

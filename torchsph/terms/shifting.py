@@ -5,7 +5,7 @@ from __future__ import annotations
 import torch
 
 from ..operators import PairCache, scatter
-from ..state import Kind, State
+from ..state import State
 from .base import SetTerm
 
 
@@ -29,9 +29,10 @@ class ParticleShifting(SetTerm):
     convective (ALE) corrections of the shifted fields are neglected, as in Sun et al. 2017.
     max_shift caps |dr_i| at that fraction of dx.
 
-    Walls (`walls`: the scene has wall particles): a fluid particle with a wall neighbour is not
-    shifted, and the shift of the particles beyond is scaled by 1 - a_i, a_i = sum_j w_j W_ij V_j / sum_j W_ij V_j the kernel-weighted share
-    of such wall-near particles among i's fluid neighbours, so it fades in smoothly. Next to Adami
+    Walls (the sources of its relation that are not destinations): a fluid particle with a wall
+    neighbour is not shifted, and the shift of the particles beyond is scaled by 1 - a_i,
+    a_i = sum_j w_j W_ij V_j / sum_j W_ij V_j the kernel-weighted share of such wall-near particles
+    among i's fluid neighbours, so it fades in smoothly. Next to Adami
     walls the pressure equilibrium of the first layers is not the arrangement the shifting law calls
     uniform (measured in the settled tank: the concentration sum_j V_j W_ij of the first layer is
     0.06 % below the interior's with V_w = m_w / rho_w, 0.2 % above with V_w = dx^d), so the shift
@@ -48,11 +49,10 @@ class ParticleShifting(SetTerm):
 
     def __init__(self, h: float, dx: float, coefficient: float, r: float = 0.2, n: int = 4,
                  lambda_surface: float = 0.75, lambda_free: float = 0.4, max_shift: float = 0.1,
-                 lambda_region: float = 0.6, walls: bool = False):
+                 lambda_region: float = 0.6):
         self.h, self.dx, self.coefficient, self.r, self.n = h, dx, coefficient, r, n
         self.max_shift = max_shift * dx
         self.lambda_surface, self.lambda_free, self.lambda_region = lambda_surface, lambda_free, lambda_region
-        self.walls = walls  # the scene has wall particles
 
     def __call__(self, state: State, pc: PairCache):
         p, g, d = pc.pairs, pc["gradW"], state.dim
@@ -78,13 +78,14 @@ class ParticleShifting(SetTerm):
         # Sun et al. 2017 (a full shift just below the surface pushes particles up into it: measured, the
         # dam break's mechanical energy rose 0.75 % in its first 0.15 s, 0.08 % with the region)
         surface = (lam < self.lambda_region).to(g.dtype)
-        fluid_i, fluid_j = pc.gather_kind(Kind.FLUID)
+        fluid_i, fluid_j = pc.gather_destinations(self.relation)
         fluid_pair = (fluid_i & fluid_j).to(g.dtype)
         near = scatter(state.n, p, (surface[p.j] * fluid_pair).unsqueeze(-1), (surface[p.i] * fluid_pair).unsqueeze(-1))
         region = (lam < self.lambda_surface) | (near.squeeze(-1) > 0)
         shift = torch.where(region.unsqueeze(-1), tangential, shift)
-        keep = (lam >= self.lambda_free) & state.is_kind(Kind.FLUID)
-        if self.walls:  # no shift next to walls, faded in beyond (see the docstring)
+        keep = (lam >= self.lambda_free) & state.destinations(self.relation)
+        dest, src = self.relation.ends(state.bodies)
+        if bool((src & ~dest).any()):  # walls: no shift next to them, faded in beyond (see the docstring)
             wall_pair = 1.0 - fluid_pair.unsqueeze(-1)
             wall_near = (scatter(state.n, p, wall_pair, wall_pair).squeeze(-1) > 0).to(g.dtype)
             w = pc["W"].unsqueeze(-1) * fluid_pair.unsqueeze(-1)

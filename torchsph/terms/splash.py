@@ -4,7 +4,7 @@ from __future__ import annotations
 import torch
 
 from ..operators import PairCache
-from ..state import Kind, State
+from ..state import State
 from .base import RateTerm
 
 # a splash: fewer fluid neighbours than this within the kernel support (a particle inside the fluid has
@@ -38,11 +38,11 @@ class SplashTensionRelease(RateTerm):
         self.rho0, self.rate, self.support = float(rho0), float(c0) / float(h), float(support)
 
     def __call__(self, state: State, pc: PairCache):
-        fluid_i, fluid_j = pc.gather_kind(Kind.FLUID)
+        fluid_i, fluid_j = pc.gather_destinations(self.relation)
         # the pair list is a Verlet list (radius + skin): count only neighbours within the support
         both = (fluid_i & fluid_j & (pc.pairs.r < self.support)).to(torch.int32)
         count = torch.zeros(state.n, dtype=torch.int32, device=both.device)
         count = count.index_add(0, pc.pairs.i, both).index_add(0, pc.pairs.j, both)
-        splash = state.is_kind(Kind.FLUID) & (count < SPLASH_NEIGHBOURS)
+        splash = state.destinations(self.relation) & (count < SPLASH_NEIGHBOURS)
         rho = state["rho"]
         return {"drho": torch.where(splash, self.rate * (self.rho0 - rho).clamp_min(0.0), torch.zeros_like(rho))}

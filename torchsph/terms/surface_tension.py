@@ -33,7 +33,7 @@ from torch import Tensor
 
 from ..bodies import FLUID_FLUID, FLUID_RELATION, Relation
 from ..operators import PairCache, dot, scatter
-from ..state import Kind, State
+from ..state import State
 from .base import RateTerm, SetTerm, Term
 
 # Morris (2000) keeps a normal only where |n_i| exceeds a small eps / h (far from the interface the
@@ -80,7 +80,7 @@ class ColourGradient(SetTerm):
             s = s * mask
         g = s.unsqueeze(-1) * pc["gradW"]
         n = scatter(state.n, pc.pairs, (m_j / rho_j).unsqueeze(-1) * g, (m_i / rho_i).unsqueeze(-1) * g)
-        fluid = state.is_kind(Kind.FLUID).unsqueeze(-1)
+        fluid = state.destinations(self.relation).unsqueeze(-1)
         return {"colour_gradient": torch.where(fluid, n, torch.zeros_like(n))}
 
 
@@ -138,7 +138,7 @@ class SurfaceTensionForce(RateTerm):
         self.sigma = sigma
 
     def __call__(self, state: State, pc: PairCache | None):
-        fluid = state.is_kind(Kind.FLUID).to(state["rho"].dtype)
+        fluid = state.destinations(self.relation).to(state["rho"].dtype)
         coef = self.sigma * state["curvature"] * fluid / state["rho"]
         return {"dv": coef.unsqueeze(-1) * state["colour_gradient"]}
 

@@ -29,7 +29,7 @@ import math
 import torch
 
 from ..operators import PairCache, PairRate, dot, scatter
-from ..state import Kind, State
+from ..state import State
 from .base import RateTerm, SetTerm
 
 
@@ -130,4 +130,4 @@ class SummationDensity(SetTerm):
         w0 = pc.kernel.w(torch.zeros((), dtype=w.dtype, device=w.device), pc.h)
         scale = 1.0 / (self.dx ** state.dim * self.lattice_sum(pc, state.dim))
         rho = state["m"] * scale * (scatter(state.n, pc.pairs, w, w) + w0)
-        return {"rho": torch.where(state.is_kind(Kind.FLUID), rho, state["rho"])}
+        return {"rho": torch.where(state.destinations(self.relation), rho, state["rho"])}

@@ -7,7 +7,7 @@ import torch
 
 from ..bodies import Relation
 from ..operators import PairCache, dot, sum_to_i
-from ..state import Kind, State
+from ..state import State
 from .base import SetTerm
 
 # the wall particles and their fluid neighbours (SPHinXsys's contact relation): wall i <- fluid j
@@ -49,7 +49,7 @@ class WallPressure(SetTerm):
         rg = dot(wf.pairs.rij, g.expand_as(wf.pairs.rij))
         num = sum_to_i(state.n, wf.pairs, torch.stack([w * (p_f + rho_f * rg), w], dim=-1))
         num, den = num.unbind(-1)
-        is_wall = state.is_kind(Kind.WALL)
+        is_wall = state.destinations(self.relation)
         p_wall = num / den.clamp_min(torch.finfo(den.dtype).tiny)
         p = torch.where(is_wall, p_wall, state["p"])
         rho = torch.where(is_wall, self.eos.density(p), state["rho"])
@@ -75,4 +75,4 @@ class WallGhostVelocity(SetTerm):
         num, den = sums[:, :-1], sums[:, -1].clamp_min(torch.finfo(v_f.dtype).tiny)
         v = state["v"]
         v_ghost = 2.0 * v - num / den.unsqueeze(-1)
-        return {"v_ghost": torch.where(state.is_kind(Kind.WALL).unsqueeze(-1), v_ghost, v)}
+        return {"v_ghost": torch.where(state.destinations(self.relation).unsqueeze(-1), v_ghost, v)}
