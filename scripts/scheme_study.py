@@ -99,7 +99,7 @@ def dam_run(label: str, n: int, cfg: dict) -> dict:
     ratio = energy / energy[0]
     fluid = solver.state.is_kind(Kind.FLUID)
     mass = float(solver.state["m"][fluid].double().sum())
-    area = mass / scene.physics["rho0"]
+    area = mass / scene.fluid.rho0
     # the lowest mechanical energy: the fluid at rest in a layer over the whole floor
     rest = g * mass * 0.5 * area / (TANK_LENGTH * H) / energy[0]
     loss = None if failed else float(1.0 - ratio[-1])

@@ -207,9 +207,10 @@ def _scene_geometry(entry: dict) -> dict:
 
     scene_cfg = {k: v for k, v in entry["config"]["scene"].items() if k != "name" and v is not None}
     scene = make_scene(entry["config"]["scene"]["name"], **scene_cfg)
+    fluid = scene.fluid  # the material of its fluid bodies
     return {"lo": list(scene.box_lo), "hi": list(scene.box_hi), "periodic": [bool(p) for p in scene.periodic],
-            "dx": scene.dx, "nu": scene.physics.get("nu", 0.0), "rho0": scene.physics.get("rho0"),
-            "g": list(scene.physics.get("g", []))}
+            "dx": scene.dx, "nu": float(fluid.nu) if fluid is not None else 0.0,
+            "rho0": float(fluid.rho0) if fluid is not None else None, "g": list(scene.physics.get("g", []))}
 
 
 def assemble(cfg: dict, entries: list[dict]) -> tuple[dict, list[dict]]:

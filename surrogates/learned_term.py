@@ -121,7 +121,7 @@ def record_term(solver, name: str, t_end: float, every: int = 10) -> list[dict]:
     term = next((t for t in solver.terms if t.name == name), None)
     if term is None:
         raise ValueError(f"no term {name!r} in this step; its terms: {', '.join(t.name for t in solver.terms)}")
-    recorder = _Recorder(term, every, solver.h, solver.physics.rho0)
+    recorder = _Recorder(term, every, solver.h, solver.physics.fluid.rho0)
     solver.replace_term(name, recorder)
     try:
         solver.run(t_end)

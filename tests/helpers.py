@@ -3,7 +3,8 @@ from pathlib import Path
 
 import torch
 
-from torchsph.bodies import FLUID
+from torchsph.bodies import Body
+from torchsph.materials import Fluid
 from torchsph.scenes.base import Scene
 from torchsph.scenes.geometry import lattice
 from torchsph.state import Kind
@@ -25,9 +26,9 @@ def periodic_box(n: int = 8, dim: int = 2, jitter: float = 0.1, speed: float = 0
     v = speed * (torch.rand(x.shape, generator=gen, dtype=dtype) - 0.5)
     rho = 1000.0 * (1.0 + 0.01 * (torch.rand(x.shape[0], generator=gen, dtype=dtype) - 0.5))
     return Scene(name="periodic_box", dx=dx, fields={"x": x, "v": v, "rho": rho, "m": torch.full_like(rho, 1000.0 * dx ** dim)},
-                 body=torch.zeros(x.shape[0], dtype=torch.long), bodies=(FLUID,),
+                 body=torch.zeros(x.shape[0], dtype=torch.long), bodies=(Body("fluid", "fluid", Fluid(1000.0, c0=10.0, nu=1e-3)),),
                  box_lo=[0.0] * dim, box_hi=[1.0] * dim, periodic=[True] * dim, effects=tuple(effects),
-                 physics={"rho0": 1000.0, "c0": 10.0, "g": [0.0] * dim, "nu": 1e-3})
+                 physics={"g": [0.0] * dim})
 
 
 def row_profile(state, dx: float) -> tuple[torch.Tensor, torch.Tensor]:

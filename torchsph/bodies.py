@@ -1,13 +1,13 @@
 """Bodies and relations: what each particle belongs to, and which pairs of bodies a term couples.
 
-A scene declares its bodies (a name, a role and a material); every particle carries the index of its
-body. The role decides what the step does with a body (a fluid drifts and integrates its density, a
+A scene declares its bodies (a name, a role and a material, torchsph.materials); every particle carries
+the index of its body. The role decides what the step does with a body (a fluid drifts and integrates its density, a
 wall is fixed, a solid carries its own fields); the LagrangeBench `particle_type` code is what a role
 maps to for export (`Body.kind`), not what the physics branches on.
 
 A term declares the relation it acts on, like SPHinXsys's inner and contact relations or PySPH's
 `dest` / `sources`: the roles (or body names) it computes for and those it takes neighbours from,
-and optionally a material property both bodies must have (heat conduction couples only bodies with a
+and optionally a material constant both bodies must have (heat conduction couples only bodies with a
 conductivity). The neighbour search builds the union of the pairs of the built terms' relations and
 nothing else; each term sees only the pairs of its own relation.
 """
@@ -19,6 +19,7 @@ from typing import Sequence
 import torch
 from torch import Tensor
 
+from .materials import Material
 from .state import Kind
 
 # role -> the particle_type code it exports as (LagrangeBench's codes 0-3; a solid is beyond them)
@@ -32,19 +33,22 @@ class Body:
     """One body of a scene.
 
     role:     fluid, wall, moving_wall, rigid or solid (ROLES).
-    material: the body's material constants by name (SI units), e.g. {"conductivity": 0.6,
-              "heat_capacity": 4186.0}; an effect that needs one reads it from here.
+    material: what it is made of (materials.Material; a fluid's is a materials.Fluid); None for a
+              wall that only bounds a fluid (the wall model gives its particles the fluid's density).
     fixed:    fields this body holds at their initial values although its role would integrate them
               (a wall at a fixed temperature holds "T").
+    boundary: the values a boundary body prescribes by name (an isothermal wall's "temperature", a
+              heater's "heat_flux"), which its boundary terms read.
     moves:    whether the integrator drifts its particles with their velocity (default: a fluid moves;
               walls, including those that carry a velocity, and static solids keep their places).
     """
 
     name: str
     role: str
-    material: dict = field(default_factory=dict, hash=False, compare=False)
+    material: Material | None = field(default=None, hash=False, compare=False)
     fixed: tuple[str, ...] = ()
     moves: bool | None = None
+    boundary: dict = field(default_factory=dict, hash=False, compare=False)
 
     def __post_init__(self):
         if self.role not in ROLE_KINDS:
@@ -57,8 +61,7 @@ class Body:
         return ROLE_KINDS[self.role]
 
 
-FLUID = Body("fluid", "fluid")
-WALL = Body("wall", "wall")
+WALL = Body("wall", "wall")  # a wall that only bounds a fluid (no material of its own)
 
 
 @dataclass(frozen=True)
@@ -67,20 +70,19 @@ class Relation:
     other's in `src` (terms on the half pair list act on both ends). `dest` and `src` name roles or
     body names; `material` names a constant both bodies' materials must give (nonzero); `dest_holds`
     a field the destinations hold fixed and the sources do not (an isothermal wall and what it bounds);
-    `dest_material` a constant the destinations' material must give (its wall temperature)."""
+    `dest_boundary` a boundary value the destinations must prescribe (Body.boundary: its temperature)."""
 
     dest: tuple[str, ...]
     src: tuple[str, ...]
     material: str | None = None
     dest_holds: str | None = None  # destinations hold this field fixed (Body.fixed), sources do not
-    dest_material: str | None = None  # a material constant the destinations must give (besides `material`)
+    dest_boundary: str | None = None  # a value of Body.boundary the destinations must give
 
     def _matches(self, body: Body, names: Sequence[str], dest: bool) -> bool:
         held = self.dest_holds is None or (self.dest_holds in body.fixed) == dest
-        given = all(key is None or key in body.material and body.material[key] is not None
-                    and (key != self.material or bool(body.material[key]))
-                    for key in (self.material, self.dest_material if dest else None))
-        return (body.role in names or body.name in names) and held and given
+        conducts = self.material is None or bool(getattr(body.material, self.material, None))
+        bounds = not dest or self.dest_boundary is None or body.boundary.get(self.dest_boundary) is not None
+        return (body.role in names or body.name in names) and held and conducts and bounds
 
     def ends(self, bodies: Sequence[Body]) -> tuple[Tensor, Tensor]:
         """(B,) bool each: the bodies that are destinations, and those that are sources."""
@@ -143,5 +145,6 @@ def assemble(parts: Sequence[tuple[Tensor, Body]]) -> tuple[Tensor, Tensor, tupl
 
 def material_field(bodies: Sequence[Body], body: Tensor, name: str, dtype=torch.float64) -> Tensor:
     """(N,) the material constant `name` of each particle's body (0 where a body has none)."""
-    values = torch.tensor([float(b.material.get(name, 0.0)) for b in bodies], dtype=dtype, device=body.device)
+    values = torch.tensor([float(getattr(b.material, name, None) or 0.0) for b in bodies], dtype=dtype,
+                          device=body.device)
     return values[body]

@@ -14,7 +14,7 @@ import torch
 from .corrections import OPERATORS
 from .kernels import KERNELS, get_kernel
 from .scenes import SCENES
-from .schemes import EFFECTS, SCHEMES, Physics
+from .schemes import EFFECTS, FLUID_CONSTANTS, SCHEMES, SET_BY_THE_SOLVER, Physics
 
 DTYPES = {"float32": torch.float32, "float64": torch.float64}
 NOT_SCENE_PARAMS = {"dim", "dtype", "device", "t_end"}  # set by the run (t_end is top level)
@@ -162,10 +162,13 @@ def check(cfg: dict) -> None:
     _positive(cfg, "t_end", cfg.get("t_end"), allow_none=True)
     if cfg["scheme"].get("name") not in SCHEMES:
         raise ConfigError(f"scheme={cfg['scheme'].get('name')!r}: no such scheme; available: {', '.join(sorted(SCHEMES))}")
-    coefficients = sorted(set(cfg["scheme"]) - {"name"} - set(Physics.__dataclass_fields__))
+    # a scheme's coefficients are effect options; it may also replace a constant of the scene's fluid
+    # (transport_velocity drops the equation of state's background pressure)
+    options = set(Physics.__dataclass_fields__) - SET_BY_THE_SOLVER
+    coefficients = sorted(set(cfg["scheme"]) - {"name"} - options - FLUID_CONSTANTS)
     if coefficients:
-        raise ConfigError(f"scheme.{coefficients[0]}: not a scheme coefficient; allowed: "
-                          f"{', '.join(sorted(set(Physics.__dataclass_fields__) - {'h'}))}")
+        raise ConfigError(f"scheme.{coefficients[0]}: not a scheme coefficient; allowed: {', '.join(sorted(options))} "
+                          f"and the fluid's constants {', '.join(sorted(FLUID_CONSTANTS))}")
     _scheme_values(cfg["scheme"])
     kernel = cfg["kernel"]
     if kernel.get("name") not in KERNELS:

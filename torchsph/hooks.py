@@ -44,7 +44,7 @@ class SettlingDamping(Hook):
     @classmethod
     def of(cls, solver, until: float) -> "SettlingDamping":
         """The damping for a solver's scene: its sound speed c0 and reference length L (1 m if it has none)."""
-        return cls(until, solver.physics.c0, solver.scene.scales.get("L", 1.0))
+        return cls(until, solver.physics.fluid.c0, solver.scene.scales.get("L", 1.0))
 
     def on_step(self, state: State, dt: float) -> State:
         if self.until <= 0.0 or state.time > self.until:

@@ -26,7 +26,6 @@ import yaml
 
 from . import __version__
 from .config import DTYPES, ConfigError, check, check_probes
-from .corrections import LEVELS
 from .diagnostics import SimulationError, fluid_totals
 from .fields import FIELDS
 from .progress import Progress
@@ -159,8 +158,7 @@ class RunFiles:
         if self.probes is not None:
             self.probes.record(state.time, state["x"], state.fields, state["m"] / state["rho"], fluid)
         totals = {k: float(v) for k, v in fluid_totals(state, self.solver.physics.g).items() if k != "momentum"}
-        if "operator_level" in state:  # fluid particles whose corrected operator fell back to a simpler one
-            totals["fallbacks"] = int((state["operator_level"][fluid] < LEVELS[self.solver.physics.operator]).sum())
+        totals.update(self.solver.diagnostics(state))  # what the step's terms report per frame
         # dt: the adaptive controller's step at this state (the step taken was shortened to hit the frame)
         self.rows.append({"time": state.time, "step": state.step, "dt": self.solver.timestep(state), **totals})
         for hook in self.hooks:

@@ -11,13 +11,13 @@ flux's and the Adami ones are never built, with `muscl` the flux is the reconstr
 """
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 from typing import Callable, Sequence
 
-from . import eos as eos_module
-from . import riemann
 from .bodies import FLUID_FLUID, FLUID_RELATION, Body, Relation
 from .corrections import OPERATORS
+from .materials import Fluid
 from .stages import Stage, stages
 from .terms import (ArtificialViscosity, Continuity, DensityDiffusion, EquationOfState, GradientCorrection, Gravity,
                     LaminarViscosity, PressureForce, RenormalisedDensityGradient, SetTerm, Term,
@@ -31,57 +31,42 @@ SLIP = ("free_slip", "no_slip")
 
 @dataclass
 class Physics:
-    """The numbers the fluid terms need (SI units)."""
+    """What the terms need besides the bodies' own materials (SI units): the scene's fluid (the
+    materials.Fluid of its fluid bodies; None in a scene without fluid), gravity, the walls' motion
+    and slip condition, the resolution, and the options of each effect."""
 
-    rho0: float
-    c0: float
+    fluid: Fluid | None
     h: float
     g: Sequence[float]
-    nu: float = 0.0  # kinematic viscosity (m^2/s); may be a tensor for gradients
-    gamma: float = 7.0
-    eos: str = "tait"
-    background_pressure: float = 0.0
-    alpha: float = 0.1  # Monaghan artificial viscosity
-    delta: float = 0.1  # delta-SPH density diffusion (Antuono et al. 2010 recommend 0.1)
-    alpha_delta: float = 0.02  # delta-SPH velocity diffusion
     slip: str = "free_slip"
     wall_acceleration: Sequence[float] | None = None
     dx: float = 0.0  # particle spacing (set by the solver from the scene)
     support: float = 0.0  # kernel support radius (set by the solver from the kernel and h)
     u_ref: float = 0.0  # reference speed U of the scene (set by the solver): the shifting law's Mach number
-    shift_cfl: float = 0.25  # delta+-SPH shifting coefficient C = shift_cfl U / c0 (Sun et al. 2017)
-    operator: str = "sph"  # gradient correction (corrections.OPERATORS) of the pressure and density gradients
-    riemann_eta: float | None = 3.0  # Zhang, Hu & Adams (2017) dissipation limiter; None: plain acoustic
-    slope_limiter: str = "van_leer"  # MUSCL slope limiter: van_leer or minmod
-    riemann_iterations: int = 4  # Newton iterations of the exact ideal-gas pair solver
-    riemann_volume: str = "mass"  # pair volumes of the Riemann flux: m / rho, or "number": 1 / sum_j W_ij
-    sigma: float = 0.0  # surface tension coefficient (N/m) of the effect surface_tension (CSF, terms.surface_tension)
-    transport_pressure: float | None = None  # background pressure p_b of the transport velocity; None: 5 rho0 c0^2
-
-    def equation_of_state(self):
-        if self.eos not in eos_module.EQUATIONS_OF_STATE:
-            raise ValueError(f"unknown equation of state {self.eos!r}; choose one of "
-                             f"{sorted(eos_module.EQUATIONS_OF_STATE)}")
-        cls = eos_module.EQUATIONS_OF_STATE[self.eos]
-        if cls is eos_module.Tait:
-            return cls(self.rho0, self.c0, self.gamma, self.background_pressure)
-        if cls is eos_module.IdealGas:
-            return cls(self.gamma)
-        return cls(self.rho0, self.c0, self.background_pressure)
-
-    @property
-    def gas(self) -> bool:
-        """The equation of state needs the internal energy e (an ideal gas)."""
-        return "e" in getattr(eos_module.EQUATIONS_OF_STATE.get(self.eos), "reads", ())
+    # the options of the effects
+    alpha: float = 0.1  # artificial_viscosity: Monaghan's alpha
+    delta: float = 0.1  # delta_density_diffusion (Antuono et al. 2010 recommend 0.1)
+    alpha_delta: float = 0.02  # delta_velocity_diffusion
+    shift_cfl: float = 0.25  # shifting: C = shift_cfl U / c0 (Sun et al. 2017)
+    operator: str = "sph"  # the gradient correction (corrections.OPERATORS) of the pressure and density gradients
+    riemann_eta: float | None = 3.0  # riemann_flux: Zhang, Hu & Adams (2017) dissipation limiter; None: plain acoustic
+    slope_limiter: str = "van_leer"  # muscl: van_leer or minmod
+    riemann_iterations: int = 4  # riemann_flux: Newton iterations of the exact ideal-gas pair solver
+    riemann_volume: str = "mass"  # riemann_flux: pair volumes m / rho, or "number": 1 / sum_j W_ij
+    sigma: float = 0.0  # surface_tension: the coefficient (N/m) of the CSF model (terms.surface_tension)
+    transport_pressure: float | None = None  # transport_velocity: background pressure p_b; None: 5 rho0 c0^2
 
     def pair_solver(self):
-        """The Riemann solver of the pair fluxes: for a liquid the acoustic solver with the constant
-        sound speed c0 and Zhang's limiter; for an ideal gas the exact solver (local sound speeds)."""
-        if self.gas:
-            return riemann.exact_gas(self.gamma, self.riemann_iterations)
-        c0, eta = self.c0, self.riemann_eta
-        return lambda rho_l, u_l, p_l, rho_r, u_r, p_r: riemann.acoustic(
-            rho_l, u_l, p_l, rho_r, u_r, p_r, c0, eta)
+        return self.fluid.pair_solver(self.riemann_eta, self.riemann_iterations)
+
+
+# the fields of Physics the solver sets (h from h_over_dx, the rest from the scene); the others are options
+SET_BY_THE_SOLVER = {"fluid", "h", "dx", "support", "u_ref"}
+FLUID_CONSTANTS = {f.name for f in dataclasses.fields(Fluid)} - {"name"}  # what physics= may change of the fluid
+
+# the effects that act on other bodies than a fluid; the others need the scene's fluid and a scene
+# without one builds none of them
+WITHOUT_FLUID = ("heat_conduction",)
 
 
 # scheme name -> the numerical effects it adds to the scene's physical ones
@@ -127,30 +112,31 @@ def _riemann_terms(ph: Physics, ctx: Context) -> list[Term]:
     """The Riemann flux between fluid particles and, with walls, the one-sided Riemann wall; first order,
     or with MUSCL reconstruction when the step has the effect muscl."""
     muscl = "muscl" in ctx.effects
-    flux = RiemannFlux(ph.pair_solver(), Muscl(ph.slope_limiter) if muscl else None, energy=ph.gas,
+    flux = RiemannFlux(ph.pair_solver(), Muscl(ph.slope_limiter) if muscl else None, energy=ph.fluid.gas,
                        name="riemann_flux_muscl" if muscl else "riemann_flux", volume=ph.riemann_volume)
-    wall = [RiemannWall(ph.pair_solver(), ph.g, ph.wall_acceleration, ph.gas, ph.riemann_volume,
+    wall = [RiemannWall(ph.pair_solver(), ph.g, ph.wall_acceleration, ph.fluid.gas, ph.riemann_volume,
                         ph.slope_limiter if muscl else None, name="riemann_wall_muscl" if muscl else "riemann_wall")]
     return ([NumberVolume()] if ph.riemann_volume == "number" else []) + [flux] + (wall if ctx.walls else [])
 
 
 EFFECTS: dict[str, Callable[[Physics, Context], list[Term]]] = {
     "gravity": lambda ph, ctx: [Gravity(ph.g)],
-    "viscosity": _viscous(lambda ph, c: LaminarViscosity(ph.nu, c.viscous_velocity, c.viscous_relation)),
+    "viscosity": _viscous(lambda ph, c: LaminarViscosity(ph.fluid.nu, c.viscous_velocity, c.viscous_relation)),
     "artificial_viscosity": _viscous(lambda ph, c: ArtificialViscosity(
-        ph.alpha, ph.c0, ph.h, True, c.viscous_velocity, c.viscous_relation)),
+        ph.alpha, ph.fluid.c0, ph.h, True, c.viscous_velocity, c.viscous_relation)),
     "delta_velocity_diffusion": _viscous(lambda ph, c: ArtificialViscosity(
-        ph.alpha_delta, ph.c0, ph.h, False, c.viscous_velocity, c.viscous_relation)),
+        ph.alpha_delta, ph.fluid.c0, ph.h, False, c.viscous_velocity, c.viscous_relation)),
     "delta_density_diffusion": lambda ph, ctx: [
-        RenormalisedDensityGradient(operator=ph.operator), DensityDiffusion(ph.delta, ph.c0, ph.h)],
+        RenormalisedDensityGradient(operator=ph.operator), DensityDiffusion(ph.delta, ph.fluid.c0, ph.h)],
     # for a gas the Riemann flux carries the energy equation itself
-    "energy": lambda ph, ctx: [] if ctx.riemann and ph.gas else [ThermalEnergy()],
+    "energy": lambda ph, ctx: [] if ctx.riemann and ph.fluid.gas else [ThermalEnergy()],
     "heat_conduction": lambda ph, ctx: [IsothermalWall(), HeatFluxWall(), HeatConduction(ph.h)],
-    "splash_tension_release": lambda ph, ctx: [SplashTensionRelease(ph.rho0, ph.c0, ph.h, ph.support)],
+    "splash_tension_release": lambda ph, ctx: [SplashTensionRelease(ph.fluid.rho0, ph.fluid.c0, ph.h, ph.support)],
     "surface_tension": lambda ph, ctx: surface_tension_terms(ph.sigma, ph.h, ctx.walls),
-    "shifting": lambda ph, ctx: [ParticleShifting(ph.h, ph.dx, ph.shift_cfl * ph.u_ref / ph.c0)],
+    "shifting": lambda ph, ctx: [ParticleShifting(ph.h, ph.dx, ph.shift_cfl * ph.u_ref / ph.fluid.c0)],
     "transport_velocity": lambda ph, ctx: [
-        TransportVelocity(5.0 * ph.rho0 * ph.c0 ** 2 if ph.transport_pressure is None else ph.transport_pressure),
+        TransportVelocity(5.0 * ph.fluid.rho0 * ph.fluid.c0 ** 2 if ph.transport_pressure is None
+                          else ph.transport_pressure),
         ArtificialStress(), SummationDensity(ph.dx)],
     "riemann_flux": _riemann_terms,
     "muscl": lambda ph, ctx: [PrimitiveGradients()],  # the slopes the MUSCL flux reconstructs with
@@ -170,8 +156,8 @@ def effects_of(scene_effects: Sequence[str], scheme: str, extra: Sequence[str] =
 
 def build_stages(effects: Sequence[str], physics: Physics, bodies: Sequence[Body]) -> tuple[Stage, Stage]:
     """The step's stages (torchsph.stages): the set terms in the order their fields call for, then the
-    rate terms. A term whose relation has no destination among `bodies` (the fluid terms of a scene
-    without fluid) is not built."""
+    rate terms. Without a fluid only the effects of WITHOUT_FLUID are built, and a term whose relation
+    has no destination among `bodies` is not."""
     has_walls = any(b.role == "wall" for b in bodies)
     if physics.slip not in SLIP:
         raise ValueError(f"slip must be one of {SLIP}, got {physics.slip!r}")
@@ -180,12 +166,17 @@ def build_stages(effects: Sequence[str], physics: Physics, bodies: Sequence[Body
     if "muscl" in effects and "riemann_flux" not in effects:
         raise ValueError("effect 'muscl' reconstructs the states of the Riemann flux: enable 'riemann_flux' too")
     ctx = Context(has_walls, physics.slip, tuple(effects))
-    eos = physics.equation_of_state()
+    fluid = physics.fluid
     from_effects: list[Term] = []
     for name in effects:
+        if fluid is None and name not in WITHOUT_FLUID:
+            continue
         for term in EFFECTS[name](physics, ctx):
             term.effect = name
             from_effects.append(term)
+    if fluid is None:
+        return stages([t for t in from_effects if t.relation.acts_on(bodies)], bodies)
+    eos = fluid.equation_of_state()
     # the fluid's own equations, unless an effect discretises them in another form: the Riemann flux
     # (continuity, pressure force and walls), summation density (the density from the positions)
     density_summed = any("rho" in t.from_positions for t in from_effects)
@@ -207,7 +198,7 @@ def build_stages(effects: Sequence[str], physics: Physics, bodies: Sequence[Body
         wall_terms[-1].effect = "corrected_operator"
     terms = [t for t in core + wall_terms + from_effects if t.relation.acts_on(bodies)]
     if not getattr(eos, "barotropic", True) and any(isinstance(t, WallPressure) for t in terms):
-        raise ValueError(f"the {physics.eos} equation of state has no density rho(p), which the Adami wall "
+        raise ValueError(f"the {fluid.eos} equation of state has no density rho(p), which the Adami wall "
                          f"pressure needs; use scheme riemann or riemann_first_order (one-sided Riemann walls)")
     return stages(terms, bodies)
 

@@ -6,6 +6,7 @@
 """
 from __future__ import annotations
 
+import dataclasses
 import time
 from collections import defaultdict
 from typing import Callable, Optional, Sequence
@@ -18,10 +19,11 @@ from .fields import FIELDS, declared
 from .hooks import Hook
 from .integrators import AdaptiveTimeStep, KickDriftKick
 from .kernels import get_kernel
+from .materials import Fluid
 from .neighbours import Box, NeighbourList, pairs_from_indices
 from .operators import PairCache, PairRate, pair_sum_matrices, scatter_all, select_relation
 from .scenes.base import Scene
-from .schemes import Physics, build_stages, check_inputs, effects_of
+from .schemes import FLUID_CONSTANTS, SET_BY_THE_SOLVER, Physics, build_stages, check_inputs, effects_of
 from .stages import stages
 from .state import Kind, State
 
@@ -29,6 +31,26 @@ from .state import Kind, State
 # sum_j V_j r_ji (x) grad W_ij is within 0.3 % of the identity (Wendland at 2.6 dx: 2.6 % off)
 H_OVER_DX = {"wendland": 1.5, "cubic": 1.5, "quintic": 1.0, "gaussian": 1.0}
 BASE_FIELDS = ("x", "v", "rho", "m")
+
+
+def _with_fluid(scene: Scene, changes: dict) -> Scene:
+    """The scene with `changes` to the constants of its fluid (materials.Fluid: rho0, c0, nu, ...); the
+    terms take one fluid material, so every fluid body must have the same."""
+    fluids = [b for b in scene.bodies if b.role == "fluid"]
+    for b in fluids:
+        if not isinstance(b.material, Fluid):
+            raise ValueError(f"scene {scene.name}: fluid body {b.name!r} needs a materials.Fluid material, "
+                             f"got {b.material!r}")
+        if b.material is not fluids[0].material and b.material != fluids[0].material:
+            raise ValueError(f"scene {scene.name}: fluid bodies {fluids[0].name!r} and {b.name!r} have different "
+                             f"materials; the fluid terms take one fluid material")
+    if not changes:
+        return scene
+    if not fluids:
+        raise ValueError(f"physics {sorted(changes)}: constants of the fluid, and scene {scene.name} has no fluid")
+    material = fluids[0].material.replace(**changes)
+    bodies = tuple(dataclasses.replace(b, material=material) if b.role == "fluid" else b for b in scene.bodies)
+    return dataclasses.replace(scene, bodies=bodies)
 
 
 class Solver:
@@ -52,13 +74,16 @@ class Solver:
         self.kernel = get_kernel(kernel, scene.dim)
         self.h = (h_over_dx or H_OVER_DX[kernel]) * scene.dx
         params = dict(scene.physics, **(physics or {}))
-        from_scene = {"h", "dx", "u_ref", "support"}  # set here: h from h_over_dx, dx and U from the scene
-        unknown = sorted(set(params) - set(Physics.__dataclass_fields__) | (from_scene & set(params)))
+        options = set(Physics.__dataclass_fields__) - SET_BY_THE_SOLVER
+        unknown = sorted(set(params) - options - FLUID_CONSTANTS)
         if unknown:
-            allowed = sorted(set(Physics.__dataclass_fields__) - from_scene)
-            raise ValueError(f"unknown physics parameter(s) {unknown}; allowed: {allowed} (h comes from h_over_dx)")
-        u_ref = scene.scales.get("U", 0.1 * params.get("c0", 0.0))
-        self.physics = Physics(h=self.h, dx=scene.dx, u_ref=u_ref, support=self.kernel.support(self.h), **params)
+            raise ValueError(f"unknown physics parameter(s) {unknown}; allowed: {sorted(options)} and the fluid's "
+                             f"constants {sorted(FLUID_CONSTANTS)} (h comes from h_over_dx)")
+        self.scene = scene = _with_fluid(scene, {k: params.pop(k) for k in list(params) if k in FLUID_CONSTANTS})
+        fluid = scene.fluid
+        u_ref = scene.scales.get("U", 0.1 * fluid.c0 if fluid is not None else 0.0)
+        self.physics = Physics(fluid=fluid, h=self.h, dx=scene.dx, u_ref=u_ref, support=self.kernel.support(self.h),
+                               **params)
         self.effects = effects_of(scene.effects, scheme, effects)
         refused = [e for e in self.effects if e in scene.unsuited]
         if refused:
@@ -66,7 +91,7 @@ class Solver:
                              f"{scene.unsuited[refused[0]]}")
         self.stages = build_stages(self.effects, self.physics, scene.bodies)
         check_inputs(self.terms, self._provided)
-        self.timestep = AdaptiveTimeStep(self.h, self.physics.c0, self.physics.nu, **(cfl or {}),
+        self.timestep = AdaptiveTimeStep(self.h, fluid.c0 if fluid else 0.0, fluid.nu if fluid else 0.0, **(cfl or {}),
                                          terms=tuple(t for t in self.terms if hasattr(t, "time_step_limit")))
         self.integrator = KickDriftKick(set_fields=tuple(f for t in self.terms for f in t.from_positions))
         self.box = Box.from_bounds(scene.box_lo, scene.box_hi, scene.periodic, device=self.device, dtype=dtype)
@@ -283,7 +308,8 @@ class Solver:
         return self.integrator.step(state, dt, self.evaluate, self._wrap)
 
     def check(self, state: State) -> None:
-        check_health(state, self.box.lo, self.box.hi, self.box.periodic, float(self.physics.c0))
+        fluid = self.physics.fluid
+        check_health(state, self.box.lo, self.box.hi, self.box.periodic, float(fluid.c0) if fluid else 0.0)
 
     def run(self, t_end: float, every: float | None = None, on_frame: Callable[[State], None] | None = None,
             progress: Callable[[State], None] | None = None, max_steps: int | None = None,
@@ -387,6 +413,15 @@ class Solver:
         for term in self.terms:
             if hasattr(term, "counters"):
                 out.update(term.counters())
+        return out
+
+    def diagnostics(self, state: State) -> dict[str, float]:
+        """What the step's terms report about one state, for each frame's row of diagnostics.csv (a
+        term's method diagnostics(state): the corrected operator's count of fallbacks)."""
+        out: dict[str, float] = {}
+        for term in self.terms:
+            if hasattr(term, "diagnostics"):
+                out.update(term.diagnostics(state))
         return out
 
     def totals(self) -> dict[str, torch.Tensor]:

@@ -102,12 +102,12 @@ class State:
             return self.is_kind(Kind.FLUID)
         return self.of_bodies(torch.tensor([b.moves for b in self.bodies]))
 
-    def material(self, name: str) -> Tensor:
-        """(N,) float: each particle's body's material constant `name` (0 where its body has none),
-        in the dtype of the positions. Cached like is_kind."""
-        key = ("material", name)
+    def boundary(self, name: str) -> Tensor:
+        """(N,) float: the boundary value `name` each particle's body prescribes (bodies.Body.boundary;
+        0 where its body has none), in the dtype of the positions. Cached like is_kind."""
+        key = ("boundary", name)
         if key not in self._masks:
-            values = [float(b.material.get(name) or 0.0) for b in self.bodies]
+            values = [float(b.boundary.get(name) or 0.0) for b in self.bodies]
             x = self.fields["x"]
             self._masks[key] = torch.tensor(values, dtype=x.dtype, device=x.device)[self.body]
         return self._masks[key]

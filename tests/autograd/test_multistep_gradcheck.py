@@ -69,7 +69,7 @@ class Run:
         limits = solver.timestep.limits(solver.state)
         assert min(limits, key=limits.get) == "acoustic", limits
         self.dt = 0.5 * solver.timestep(solver.state)  # half the CFL step (CFL 0.25 included)
-        self.dt_over_acoustic = self.dt * float(solver.physics.c0) / solver.h  # dt / (h / c0)
+        self.dt_over_acoustic = self.dt * float(solver.physics.fluid.c0) / solver.h  # dt / (h / c0)
 
     def solver(self, x, v, p) -> Solver:
         self.scene.fields["x"], self.scene.fields["v"] = x, v
@@ -200,7 +200,7 @@ def test_gradcheck_ten_steps_riemann_walls():
     x = scene.fields["x"]
     scene.fields["x"] = x + 0.2 * scene.dx * (torch.rand(x.shape, generator=gen, dtype=x.dtype) - 0.5) * fluid
     scene.fields["v"] = 2.0 * torch.randn(x.shape, generator=gen, dtype=x.dtype) * fluid
-    run = Run(scene, "riemann", "c0", scene.physics["c0"])
+    run = Run(scene, "riemann", "c0", scene.fluid.c0)
     assert abs(run.dt_over_acoustic - 0.097) < 0.001, run.dt_over_acoustic
     solver, states = run.check_rebuilt(min_move=0.1)
     assert {"riemann_flux_muscl", "riemann_wall_muscl"} <= {t.name for t in solver.terms}

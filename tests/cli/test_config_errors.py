@@ -38,6 +38,8 @@ CASES = [
     (["scene.dx=5"], ["scene.dx=5", "no particle fits"]),  # used to end in a reshape traceback
     (["scheme=transport_velocity"], ["transport_velocity", "free surface"]),  # incompatible combinations
     (["scene=droplet", "scene.dx=0.1"], ["droplet", "delta_density_diffusion", "scheme=wcsph"]),
+    (["scene=heated_tank", "scene.wall_material=brass"], ["brass", "aluminium", "copper", "steel"]),  # named materials
+    (["scene=heated_tank", "scene.fluid_material=steel"], ["fluid_material='steel'", "not a fluid"]),
     (["scene.dx=[1"], ["cannot parse", "quote"]),  # Hydra's parse error, in one line
     (["output.probes={a:[1.0,nan]}"], ["output.probes.a", "finite"]),
     (["output.probes={a:[100.0,0.5]}"], ["output.probes.a", "outside"]),

@@ -155,7 +155,7 @@ def _settled_tank(scheme, h_over_dx=None, settle=3.0, **physics):
 
 def _periods(solver, n):
     """The time of n periods 4 H / c0 of the tank's slowest acoustic mode."""
-    return n * 4.0 * DEPTH / solver.physics.c0
+    return n * 4.0 * DEPTH / solver.physics.fluid.c0
 
 
 def _largest_speeds_over_100_periods(solver):

@@ -30,6 +30,8 @@ def test_layout(tiny_dataset):
                 assert pos.shape == (12, 100, 2) and pos.dtype == np.float32 and pos.compression == "gzip"
                 assert ptype.shape == (100,) and ptype.dtype == np.int32 and (ptype[()] == 0).all()
     assert meta["num_particles_max"] == 100
+    # the physics of the runs: the scene's fluid (U L / Re = 0.01 m^2/s, rho0 = 1 kg/m^3) and no body force
+    assert meta["viscosity"] == 0.01 and meta["density"] == 1.0 and meta["g_ext"] == [0.0, 0.0]
 
 
 def test_statistics_recomputed_independently(tiny_dataset):

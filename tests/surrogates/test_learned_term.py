@@ -30,7 +30,7 @@ def test_a_learned_viscosity_reproduces_the_poiseuille_start_up():
     teacher = _solver()
     samples = record_term(teacher, "laminar_viscosity", 0.3, every=20)
     assert len(samples) >= 5
-    h, rho0 = teacher.h, teacher.physics.rho0
+    h, rho0 = teacher.h, teacher.physics.fluid.rho0
     scale = NU / (rho0 * h ** 4)
     torch.manual_seed(0)
     net = PairCoefficientMLP(hidden=32, layers=2).double()

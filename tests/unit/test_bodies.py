@@ -6,7 +6,7 @@ import torch
 from torchsph.bodies import FLUID_FLUID, FLUID_RELATION, Body, Relation, assemble, body_links
 from torchsph.neighbours import find_pairs
 from torchsph.scenes import make_scene
-from torchsph.scenes.heat import STEEL
+from torchsph.materials import named
 from torchsph.solver import Solver
 from torchsph.terms.conduction import CONDUCTING, ISOTHERMAL
 from torchsph.terms.walls import WALL_FROM_FLUID
@@ -32,7 +32,7 @@ def test_two_fluids_and_a_conducting_wall_build_only_the_relations_their_terms_a
 
 def test_a_wall_that_does_not_conduct_adds_no_pairs():
     scene = make_scene("heated_tank")
-    scene.bodies = scene.bodies[:2] + (Body("wall", "wall", {}),)  # no conductivity: an insulating wall
+    scene.bodies = scene.bodies[:2] + (Body("wall", "wall"),)  # no material: an insulating wall
     scene.fields["conductivity"] = torch.where(scene.body == 2, 0.0, scene.fields["conductivity"])
     solver = Solver(scene, scheme="delta_sph")
     assert solver.links.tolist() == [[True, True, True], [True, True, True], [True, True, False]]
@@ -56,7 +56,8 @@ def test_conduction_leaves_the_flow_bit_for_bit_and_keeps_the_heat():
 
 
 def test_relations_orient_one_sided_pairs_and_refuse_duplicate_names():
-    fluid, wall = Body("water", "fluid"), Body("tank", "wall", STEEL)
+    steel = named("steel")
+    fluid, wall = Body("water", "fluid", named("water")), Body("tank", "wall", steel)
     one = torch.zeros(2, 2, dtype=torch.float64)
     x, body, bodies = assemble([(one, fluid), (one + 1, wall), (one + 2, fluid)])
     assert body.tolist() == [0, 0, 1, 1, 0, 0] and bodies == (fluid, wall)
@@ -67,8 +68,10 @@ def test_relations_orient_one_sided_pairs_and_refuse_duplicate_names():
     assert WALL_FROM_FLUID.orientation(bodies).tolist() == [False, True]  # one-sided: wall i <- fluid j
     assert FLUID_RELATION.orientation(bodies) is None  # two-sided: both ends act
     assert body_links([WALL_FROM_FLUID], bodies).tolist() == [[False, True], [True, False]]
-    held = Body("cold_plate", "wall", dict(STEEL, temperature=300.0), fixed=("T",))
-    assert ISOTHERMAL.ends((fluid, held, Body("steel", "solid", STEEL)))[0].tolist() == [False, True, False]
+    held = Body("cold_plate", "wall", steel, fixed=("T",), boundary={"temperature": 300.0})
+    assert ISOTHERMAL.ends((fluid, held, Body("steel", "solid", steel)))[0].tolist() == [False, True, False]
+    # a body that holds T but prescribes no temperature is not an isothermal wall
+    assert not ISOTHERMAL.ends((Body("plate", "wall", steel, fixed=("T",)),))[0].any()
     assert not Relation(dest=("solid",), src=("fluid",)).acts_on(bodies)  # not built without a solid
 
 

@@ -57,3 +57,16 @@ def test_fpm_density_gradient_is_exact_for_a_linear_field_where_plain_renormalis
     assert (grad[full] - exact).abs().max() < 1e-9
     plain = RenormalisedDensityGradient()(state, PairCache(pairs, state, s.kernel, s.h))["grad_rho"]
     assert (plain - exact).abs().max() > 1e-3
+
+
+def test_each_frame_reports_the_fluid_particles_whose_operator_fell_back():
+    """A splash particle thrown clear of the dam break's column (no neighbours) falls back to plain
+    SPH, and the frame's diagnostics count it; the lattice start has none; plain SPH reports nothing."""
+    plain = _solver("sph", "dam_break_2d")
+    assert plain.diagnostics(plain.state) == {}
+    s = _solver("fpm", "dam_break_2d")
+    assert s.diagnostics(s.state) == {"fallbacks": 0}
+    x = s.state["x"].clone()
+    top = int(torch.argmax(torch.where(s.state.kind == 0, x[:, 1], -1.0)))
+    x[top] = torch.tensor([2.0, 2.5], dtype=x.dtype)  # above the column, far from every other particle
+    assert s.diagnostics(s.evaluate(s.state.replace(fields={"x": x}))) == {"fallbacks": 1}

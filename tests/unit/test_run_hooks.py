@@ -30,7 +30,7 @@ def test_only_the_dam_breaks_track_a_front():
 def test_settling_damping_ramps_down_and_stops_at_its_end():
     solver = Solver(make_scene("hydrostatic_tank", dx=0.1), dtype=torch.float64)
     damping = SettlingDamping.of(solver, until=2.0)
-    omega0 = math.pi * solver.physics.c0 / (2.0 * solver.scene.scales["L"])
+    omega0 = math.pi * solver.physics.fluid.c0 / (2.0 * solver.scene.scales["L"])
     v = torch.ones(4, 2, dtype=torch.float64)
     state = State({"v": v}, torch.zeros(4, dtype=torch.long))
     dt = 1e-3

@@ -1,7 +1,7 @@
 """Stages: the set terms run in the order their fields call for, and a bad step is refused by name."""
 import pytest
 
-from torchsph.bodies import FLUID, FLUID_RELATION, WALL, Relation
+from torchsph.bodies import FLUID_RELATION, WALL, Body, Relation
 from torchsph.scenes import make_scene
 from torchsph.schemes import Physics, build_stages
 from torchsph.solver import Solver
@@ -9,7 +9,7 @@ from torchsph.stages import stages
 from torchsph.terms import RateTerm, SetTerm
 from torchsph.terms.walls import WALL_FROM_FLUID
 
-BODIES = (FLUID, WALL)
+BODIES = (Body("fluid", "fluid"), WALL)
 
 
 def _set(name, reads=(), writes=(), relation=FLUID_RELATION, reads_own=()):
@@ -74,6 +74,6 @@ def test_every_scheme_on_a_walled_scene_builds_a_set_stage_in_dependency_order(s
 
 
 def test_build_stages_builds_no_fluid_terms_without_a_fluid():
-    physics = Physics(rho0=1.0, c0=1.0, h=0.1, g=(0.0, 0.0))
+    physics = Physics(fluid=None, h=0.1, g=(0.0, 0.0))
     sets, rates = build_stages(("heat_conduction",), physics, (WALL,))
     assert [t.name for t in sets.terms + rates.terms] == []

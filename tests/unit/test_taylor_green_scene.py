@@ -28,7 +28,7 @@ def test_the_initial_pressure_balances_the_convective_term():
     the scene's fields on its lattice (differencing error 3 % at L/dx = 25; p with the wrong sign misses by 200 %)."""
     scene = make_scene("taylor_green", dx=DX, background_pressure=0.0)
     n = round(scene.scales["L"] / DX)
-    rho0, c0 = scene.physics["rho0"], scene.physics["c0"]
+    rho0, c0 = scene.fluid.rho0, scene.fluid.c0
     p = grid(Tait(rho0, c0).pressure(scene.fields["rho"]), n)
     u = grid(scene.fields["v"], n)
     grad_p = torch.stack([ddx(p, 0, DX), ddx(p, 1, DX)], dim=-1)

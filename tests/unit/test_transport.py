@@ -34,7 +34,7 @@ def test_a_lattice_has_the_reference_density_and_feels_no_transport():
     solver = at_rest()
     st = solver.state
     torch.testing.assert_close(st["rho"], st["m"] / DX ** 2, rtol=1e-12, atol=0)
-    scale = 5.0 * solver.physics.rho0 * solver.physics.c0 ** 2 / (solver.physics.rho0 * DX)  # p_b / (rho dx)
+    scale = 5.0 * solver.physics.fluid.rho0 * solver.physics.fluid.c0 ** 2 / (solver.physics.fluid.rho0 * DX)  # p_b / (rho dx)
     assert st["dv_bg"].abs().max() < 1e-12 * scale
 
 
@@ -75,7 +75,7 @@ def test_transport_makes_a_disordered_set_uniform():
     solver.run(0.2)
     after = number_density_spread(solver)
     assert after < 0.5 * before, (before, after)
-    assert solver.state["v"].norm(dim=-1).max() < 0.05 * solver.physics.c0
+    assert solver.state["v"].norm(dim=-1).max() < 0.05 * solver.physics.fluid.c0
 
 
 def test_restart_continues_bit_for_bit():
@@ -109,9 +109,9 @@ def test_an_affinely_deformed_lattice_feels_no_transport_but_has_the_wrong_densi
         scene.fields["m"] = torch.full_like(scene.fields["m"], DX ** 2)
         solver = Solver(scene, scheme="transport_velocity", dtype=torch.float64, physics={"nu": 0.0})
         st = solver.state
-        scale = 5.0 * solver.physics.rho0 * solver.physics.c0 ** 2 / (solver.physics.rho0 * DX)  # p_b / (rho dx)
+        scale = 5.0 * solver.physics.fluid.rho0 * solver.physics.fluid.c0 ** 2 / (solver.physics.fluid.rho0 * DX)  # p_b / (rho dx)
         assert st["dv_bg"].abs().max() < 1e-12 * scale
-        assert float(st["rho"].mean()) / solver.physics.rho0 - 1.0 > excess
+        assert float(st["rho"].mean()) / solver.physics.fluid.rho0 - 1.0 > excess
 
 
 def test_the_relaxed_start_is_uniform_and_not_a_lattice():

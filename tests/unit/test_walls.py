@@ -4,7 +4,8 @@ import torch
 
 from torchsph.kernels import get_kernel
 from torchsph.neighbours import Box, find_pairs
-from torchsph.bodies import FLUID, FLUID_RELATION, WALL
+from torchsph.bodies import FLUID_RELATION, WALL, Body
+from torchsph.materials import Fluid
 from torchsph.operators import PairCache
 from torchsph.eos import Tait
 from torchsph.scenes import make_scene
@@ -96,12 +97,12 @@ def _splash_under_a_roof(release: bool, rho_splash: float = 700.0):
     rho[0] = rho_splash
     v = torch.zeros_like(x)
     v[0, 1] = 2.0
-    scene = Scene(name="splash", dx=dx, body=body, bodies=(FLUID, WALL),
+    scene = Scene(name="splash", dx=dx, body=body, bodies=(Body("fluid", "fluid", Fluid(RHO0, c0=20.0)), WALL),
                   fields={"x": x, "v": v, "rho": rho, "m": torch.full_like(rho, RHO0 * dx ** 2),
                           "wall_normal": wall_normals(x, [0.0, 0.0], size)},
                   box_lo=[-0.2, -0.2], box_hi=[0.7, 0.7], periodic=[False, False],
                   effects=("splash_tension_release",) if release else (),
-                  physics={"rho0": RHO0, "c0": 20.0, "g": [0.0, 0.0]}, scales={"L": 0.5})
+                  physics={"g": [0.0, 0.0]}, scales={"L": 0.5})
     return Solver(scene, scheme="wcsph", dtype=torch.float64)
 
 

@@ -40,7 +40,7 @@ def test_the_lid_slides_and_drives_the_vortex():
     lid = wall & (x[:, 1] > 1.0)
     assert lid.sum() == 3 * (20 + 6)  # three layers over the whole width, the corners included
     assert torch.all(v[lid] == torch.tensor([1.0, 0.0], dtype=v.dtype)) and torch.all(v[~lid] == 0)
-    assert scene.physics["slip"] == "no_slip" and scene.physics["nu"] == pytest.approx(0.01)
+    assert scene.physics["slip"] == "no_slip" and scene.fluid.nu == pytest.approx(0.01)
     solver = Solver(scene, scheme="delta_sph", physics={"alpha_delta": 0.0})
     solver.run(0.5)
     st = solver.state

@@ -20,7 +20,8 @@ class Scene:
             LagrangeBench codes) follow from their roles.
     box_lo, box_hi, periodic: the domain; particles leaving it on a non-periodic axis are an error.
     effects: physical effects the scene needs (the scheme adds numerical ones).
-    physics: rho0, c0, g, nu, slip ... passed to schemes.Physics (h is set by the solver).
+    physics: g, slip, sigma ... passed to schemes.Physics (h is set by the solver); the fluid's rho0, c0,
+             nu are its body's material (materials.Fluid).
     scales:  reference scales for non-dimensional output (length L, velocity U, time T, pressure P).
     probes:  named points (like an experiment's sensors) where a run records fields every frame.
     unsuited: effects the scene refuses, each with the reason (the solver stops with it).
@@ -59,6 +60,12 @@ class Scene:
         """(N,) the particle_type code of each particle's body (state.Kind)."""
         codes = torch.tensor([int(b.kind) for b in self.bodies], dtype=torch.long, device=self.body.device)
         return codes[self.body]
+
+    @property
+    def fluid(self):
+        """The material of its fluid bodies (materials.Fluid; the solver refuses fluid bodies of different
+        materials), or None in a scene without fluid."""
+        return next((b.material for b in self.bodies if b.role == "fluid"), None)
 
     @property
     def has_walls(self) -> bool:

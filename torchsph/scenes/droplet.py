@@ -7,7 +7,8 @@ import math
 
 import torch
 
-from ..bodies import FLUID
+from ..bodies import Body
+from ..materials import Fluid
 from .base import Scene
 from .geometry import lattice
 
@@ -62,11 +63,11 @@ def droplet(dx: float = 0.025, length: float = 1.0, radius: float = 0.25, sigma:
     return Scene(
         name="droplet", dx=dx,
         fields={"x": x, "v": torch.zeros_like(x), "rho": rho, "m": rho * dx ** 2, "colour": colour},
-        body=torch.zeros(x.shape[0], dtype=torch.long, device=x.device), bodies=(FLUID,),
+        body=torch.zeros(x.shape[0], dtype=torch.long, device=x.device),
+        bodies=(Body("fluid", "fluid", Fluid(rho0, c0=c0, nu=nu, background_pressure=background)),),
         box_lo=[0.0, 0.0], box_hi=[length, length], periodic=[True, True],
         effects=("viscosity", "surface_tension"),
-        physics={"rho0": rho0, "c0": c0, "g": [0.0, 0.0], "nu": nu, "sigma": sigma,
-                 "background_pressure": background},
+        physics={"g": [0.0, 0.0], "sigma": sigma},
         scales=scales,
         t_end=t_end if t_end is not None else 8.0 * t_ref,
         # measured: delta-SPH's density diffusion acts across the colour interface and lets the drop's

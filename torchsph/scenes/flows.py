@@ -7,7 +7,8 @@ import math
 import torch
 
 from ..eos import Tait
-from ..bodies import FLUID, WALL, Body, assemble
+from ..bodies import WALL, Body, assemble
+from ..materials import Fluid
 from .base import Scene
 from .geometry import lattice, tank_walls, wall_normals
 from .relax import relaxed_lattice
@@ -62,10 +63,11 @@ def taylor_green(dx: float = 0.02, re: float = 100.0, length: float = 1.0, speed
     return Scene(
         name="taylor_green", dx=dx,
         fields={"x": x, "v": v, "rho": rho, "m": rho * dx ** 2},
-        body=torch.zeros(x.shape[0], dtype=torch.long, device=x.device), bodies=(FLUID,),
+        body=torch.zeros(x.shape[0], dtype=torch.long, device=x.device),
+        bodies=(Body("fluid", "fluid", Fluid(rho0, c0=c0, nu=nu, background_pressure=background)),),
         box_lo=[0.0, 0.0], box_hi=[length, length], periodic=[True, True],
         effects=("viscosity",),
-        physics={"rho0": rho0, "c0": c0, "g": [0.0, 0.0], "nu": nu, "background_pressure": background},
+        physics={"g": [0.0, 0.0]},
         scales={"L": length, "U": speed, "T": t_ref, "P": rho0 * speed ** 2,
                 "decay_rate": 16.0 * math.pi ** 2 * nu / length ** 2},
         t_end=t_end if t_end is not None else 2.0 * t_ref,
@@ -90,7 +92,7 @@ def poiseuille(dx: float = 5e-5, width: float = 1e-3, length: float | None = Non
     fluid = lattice([0.0, 0.0], [length, width], dx, dtype, device)
     walls = torch.cat([lattice([0.0, -pad], [length, 0.0], dx, dtype, device),
                        lattice([0.0, width], [length, width + pad], dx, dtype, device)])
-    x, body, bodies = assemble([(fluid, FLUID), (walls, WALL)])
+    x, body, bodies = assemble([(fluid, Body("fluid", "fluid", Fluid(rho0, c0=c0, nu=nu))), (walls, WALL)])
     rho = torch.full_like(x[:, 0], rho0)
     t_ref = width ** 2 / nu
     return Scene(
@@ -100,7 +102,7 @@ def poiseuille(dx: float = 5e-5, width: float = 1e-3, length: float | None = Non
         body=body, bodies=bodies,
         box_lo=[0.0, -pad - dx], box_hi=[length, width + pad + dx], periodic=[True, False],
         effects=("gravity", "viscosity"),
-        physics={"rho0": rho0, "c0": c0, "g": [force, 0.0], "nu": nu, "slip": "no_slip"},
+        physics={"g": [force, 0.0], "slip": "no_slip"},
         scales={"L": width, "U": v_max, "T": t_ref, "P": rho0 * v_max ** 2, "force": force, "nu": nu},
         t_end=t_end if t_end is not None else 0.5 * t_ref,
     )
@@ -124,7 +126,8 @@ def couette(dx: float = 5e-5, width: float = 1e-3, length: float | None = None, 
     fluid = lattice([0.0, 0.0], [length, width], dx, dtype, device)
     lower = lattice([0.0, -pad], [length, 0.0], dx, dtype, device)
     upper = lattice([0.0, width], [length, width + pad], dx, dtype, device)
-    x, body, bodies = assemble([(fluid, FLUID), (lower, WALL), (upper, Body("plate", "wall"))])
+    water = Body("fluid", "fluid", Fluid(rho0, c0=c0, nu=nu))
+    x, body, bodies = assemble([(fluid, water), (lower, WALL), (upper, Body("plate", "wall"))])
     v = torch.zeros_like(x)
     v[body == 2, 0] = speed  # the upper plate
     rho = torch.full_like(x[:, 0], rho0)
@@ -135,7 +138,7 @@ def couette(dx: float = 5e-5, width: float = 1e-3, length: float | None = None, 
         body=body, bodies=bodies,
         box_lo=[0.0, -pad - dx], box_hi=[length, width + pad + dx], periodic=[True, False],
         effects=("viscosity",),
-        physics={"rho0": rho0, "c0": c0, "g": [0.0, 0.0], "nu": nu, "slip": "no_slip"},
+        physics={"g": [0.0, 0.0], "slip": "no_slip"},
         scales={"L": width, "U": speed, "T": t_ref, "P": rho0 * speed ** 2, "nu": nu},
         t_end=t_end if t_end is not None else 0.5 * t_ref,
     )
@@ -159,7 +162,9 @@ def lid_driven_cavity(dx: float = 0.02, length: float = 1.0, speed: float = 1.0,
     nu = speed * length / re
     fluid = lattice([0.0, 0.0], [length, length], dx, dtype, device)
     walls = tank_walls([length, length], dx, wall_layers, open_top=False, dtype=dtype, device=device)
-    x, body, bodies = assemble([(fluid, FLUID), (walls, WALL)])
+    background = rho0 * speed ** 2 if background_pressure is None else background_pressure
+    water = Body("fluid", "fluid", Fluid(rho0, c0=c0, nu=nu, background_pressure=background))
+    x, body, bodies = assemble([(fluid, water), (walls, WALL)])
     lid = (body == 1) & (x[:, 1] > length)
     body, bodies = torch.where(lid, 2, body), bodies + (Body("lid", "wall"),)
     v = torch.zeros_like(x)
@@ -167,7 +172,6 @@ def lid_driven_cavity(dx: float = 0.02, length: float = 1.0, speed: float = 1.0,
     rho = torch.full_like(x[:, 0], rho0)
     pad = wall_layers * dx
     t_ref = length / speed
-    background = rho0 * speed ** 2 if background_pressure is None else background_pressure
     return Scene(
         name="lid_driven_cavity", dx=dx,
         fields={"x": x, "v": v, "rho": rho, "m": rho * dx ** 2,
@@ -175,8 +179,7 @@ def lid_driven_cavity(dx: float = 0.02, length: float = 1.0, speed: float = 1.0,
         body=body, bodies=bodies,
         box_lo=[-pad - dx, -pad - dx], box_hi=[length + pad + dx, length + pad + dx], periodic=[False, False],
         effects=("viscosity",),
-        physics={"rho0": rho0, "c0": c0, "g": [0.0, 0.0], "nu": nu, "slip": "no_slip",
-                 "background_pressure": background},
+        physics={"g": [0.0, 0.0], "slip": "no_slip"},
         scales={"L": length, "U": speed, "T": t_ref, "P": rho0 * speed ** 2, "nu": nu, "re": re},
         t_end=t_end if t_end is not None else 10.0 * t_ref,
     )

@@ -11,8 +11,9 @@ from functools import partial
 import torch
 
 from ..eos import Tait
-from ..bodies import FLUID, WALL, assemble
+from ..bodies import WALL, Body, assemble
 from ..hooks import SurgeFront
+from ..materials import Fluid
 from .base import FREE_SURFACE, Scene
 from .geometry import lattice, tank_walls, wall_normals
 
@@ -28,7 +29,7 @@ def _fluid_in_tank(name, dim, dx, fluid_size, tank_size, depth, rho0, c0, g, wal
         raise ValueError(f"scene {name}: particle spacing dx must be positive, got {dx}")
     fluid = lattice([0.0] * dim, fluid_size, dx, dtype, device)
     walls = tank_walls(tank_size, dx, wall_layers, open_top=open_top, dtype=dtype, device=device)
-    x, body, bodies = assemble([(fluid, FLUID), (walls, WALL)])
+    x, body, bodies = assemble([(fluid, Body("fluid", "fluid", Fluid(rho0, c0=c0))), (walls, WALL)])
     is_fluid = body == 0
     rho = torch.where(is_fluid, _hydrostatic_density(x[:, -1], depth, rho0, c0, g),
                       torch.full_like(x[:, 0], rho0))
@@ -41,7 +42,7 @@ def _fluid_in_tank(name, dim, dx, fluid_size, tank_size, depth, rho0, c0, g, wal
         body=body, bodies=bodies,
         box_lo=[-pad] * dim, box_hi=[s + pad for s in tank_size], periodic=[False] * dim,
         effects=("gravity", "splash_tension_release"),  # a free surface throws splashes
-        physics={"rho0": rho0, "c0": c0, "g": gravity},
+        physics={"g": gravity},
         scales=scales, t_end=t_end, probes=probes or {}, unsuited=FREE_SURFACE, hooks=hooks,
     )
 
@@ -118,7 +119,7 @@ def jet_impact(dx: float = 0.01, speed: float = 20.0, width: float = 0.1, length
     jet = lattice([-length, -0.5 * width], [0.0, 0.5 * width], dx, dtype, device)
     face = gap
     wall = lattice([face, -half_height], [face + wall_layers * dx, half_height], dx, dtype, device)
-    x, body, bodies = assemble([(jet, FLUID), (wall, WALL)])
+    x, body, bodies = assemble([(jet, Body("fluid", "fluid", Fluid(rho0, c0=c0))), (wall, WALL)])
     fluid = (body == 0).unsqueeze(-1)
     v = torch.where(fluid, torch.tensor([speed, 0.0], dtype=dtype, device=x.device), torch.zeros_like(x))
     rho = torch.full_like(x[:, 0], rho0)
@@ -129,7 +130,7 @@ def jet_impact(dx: float = 0.01, speed: float = 20.0, width: float = 0.1, length
         body=body, bodies=bodies,
         box_lo=[-length - 0.5, -half_height - 0.5], box_hi=[face + wall_layers * dx, half_height + 0.5],
         periodic=[False, False], effects=("splash_tension_release",),
-        physics={"rho0": rho0, "c0": c0, "g": [0.0, 0.0]},
+        physics={"g": [0.0, 0.0]},
         scales={"L": width, "U": speed, "T": t_ref, "P": rho0 * speed ** 2},
         t_end=t_end if t_end is not None else 1.25 * (length + gap) / speed,
         probes={"stagnation": [face, 0.0]}, unsuited=FREE_SURFACE,

@@ -7,7 +7,8 @@ import torch
 
 from .. import riemann
 from ..eos import IdealGas
-from ..bodies import FLUID, WALL, assemble
+from ..bodies import WALL, Body, assemble
+from ..materials import Fluid
 from .base import Scene
 from .geometry import lattice, wall_normals
 
@@ -41,17 +42,18 @@ def sod_shock_tube(dx: float = 1.0 / 800, length: float = 1.0, diaphragm: float 
     pad = wall_layers * dx
     left_wall = lattice([-pad], [0.0], dx, dtype, device)
     right_wall = lattice([length], [length + pad], dx, dtype, device)
-    x, body, bodies = assemble([(gas, FLUID), (left_wall, WALL), (right_wall, WALL)])
-    left = x[:, 0] < diaphragm
-    ones = torch.ones_like(x[:, 0])
-    rho = torch.where(left, rho_left * ones, rho_right * ones)
-    p = torch.where(left, p_left * ones, p_right * ones)
-    eos = IdealGas(gamma)
     # the time step's sound speed c0: the largest sound speed of the exact solution (here the
     # shocked gas, c = 1.26), sampled over x/t in [-5, 5], wider than every wave of the problem
     rho_x, _, p_x = riemann.sample(torch.linspace(-5.0, 5.0, 4001, dtype=torch.float64),
                                    rho_left, 0.0, p_left, rho_right, 0.0, p_right, gamma)
     c0 = float(torch.sqrt(gamma * p_x / rho_x).max())
+    air = Body("gas", "fluid", Fluid(rho_left, c0=c0, eos="ideal_gas", gamma=gamma, name="ideal_gas"))
+    x, body, bodies = assemble([(gas, air), (left_wall, WALL), (right_wall, WALL)])
+    left = x[:, 0] < diaphragm
+    ones = torch.ones_like(x[:, 0])
+    rho = torch.where(left, rho_left * ones, rho_right * ones)
+    p = torch.where(left, p_left * ones, p_right * ones)
+    eos = IdealGas(gamma)
     c_left = math.sqrt(gamma * p_left / rho_left)
     return Scene(
         name="sod_shock_tube", dx=dx,
@@ -61,8 +63,7 @@ def sod_shock_tube(dx: float = 1.0 / 800, length: float = 1.0, diaphragm: float 
         box_lo=[-pad - dx], box_hi=[length + pad + dx], periodic=[False],
         effects=("energy",),
         # pair volumes from the number density: they follow the particle spacing through the shock
-        physics={"rho0": rho_left, "c0": c0, "g": [0.0], "eos": "ideal_gas", "gamma": gamma,
-                 "riemann_volume": "number"},
+        physics={"g": [0.0], "riemann_volume": "number"},
         scales={"L": length, "U": c_left, "T": length / c_left, "P": p_left},
         t_end=t_end if t_end is not None else 0.2,
     )

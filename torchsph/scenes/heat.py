@@ -1,6 +1,6 @@
 """Heat conduction scenes: bodies of different materials exchanging heat (terms.conduction).
 
-Materials are given per body (bodies.Body.material: density, conductivity, heat_capacity); the
+Materials are given per body (bodies.Body.material: rho0, conductivity, heat_capacity); the
 particles carry the temperature T, their body's conductivity and their heat capacity rho c dx^d.
 """
 from __future__ import annotations
@@ -11,18 +11,15 @@ from functools import partial
 import torch
 
 from ..bodies import ROLES, Body, assemble, material_field
+from ..materials import Fluid, Material, named
 from .base import Scene
 from .fluids import hydrostatic_tank
 from .geometry import lattice, tank_walls
 
-# water near 300 K and a structural steel (SI units)
-WATER = {"density": 1000.0, "conductivity": 0.6, "heat_capacity": 4186.0}
-STEEL = {"density": 7850.0, "conductivity": 45.0, "heat_capacity": 490.0}
-
 
 def _thermal_fields(x, body, bodies, dx, temperature):
     """The fields of bodies at rest: density from the material, volume dx^d, T, k and c."""
-    rho = material_field(bodies, body, "density", x.dtype)
+    rho = material_field(bodies, body, "rho0", x.dtype)
     return {"x": x, "v": torch.zeros_like(x), "rho": rho, "m": rho * dx ** x.shape[1], "T": temperature,
             **thermal_materials(bodies, body, dx ** x.shape[1], x.dtype)}
 
@@ -30,13 +27,13 @@ def _thermal_fields(x, body, bodies, dx, temperature):
 def thermal_materials(bodies, body, volume: float, dtype) -> dict:
     """The conduction fields of particles of `volume` from their bodies' materials: the conductivity
     k and the heat capacity rho c V (J/K)."""
-    rho_c = material_field(bodies, body, "density", dtype) * material_field(bodies, body, "heat_capacity", dtype)
+    rho_c = material_field(bodies, body, "rho0", dtype) * material_field(bodies, body, "heat_capacity", dtype)
     return {"conductivity": material_field(bodies, body, "conductivity", dtype), "heat_capacity": rho_c * volume}
 
 
-def effusivity(material: dict) -> float:
+def effusivity(material: Material) -> float:
     """sqrt(k rho c): two semi-infinite bodies in contact meet at T_c = (e_a T_a + e_b T_b) / (e_a + e_b)."""
-    return math.sqrt(material["conductivity"] * material["density"] * material["heat_capacity"])
+    return math.sqrt(material.conductivity * material.rho0 * material.heat_capacity)
 
 
 def heat_slabs(dim: int = 1, dx: float = 0.001, length: float = 0.1, t_hot: float = 350.0, t_cold: float = 300.0,
@@ -52,8 +49,8 @@ def heat_slabs(dim: int = 1, dx: float = 0.001, length: float = 0.1, t_hot: floa
         raise ValueError(f"scene heat_slabs: particle spacing dx must be positive, got {dx}")
     height = 10 * dx
     lo, hi = [0.0] * (dim - 1), [height] * (dim - 1)
-    hot = Body("hot", "solid", {"density": 1000.0, "conductivity": k_hot, "heat_capacity": rho_c_hot / 1000.0})
-    cold = Body("cold", "solid", {"density": 1000.0, "conductivity": k_cold, "heat_capacity": rho_c_cold / 1000.0})
+    hot = Body("hot", "solid", Material(1000.0, k_hot, rho_c_hot / 1000.0, name="hot"))
+    cold = Body("cold", "solid", Material(1000.0, k_cold, rho_c_cold / 1000.0, name="cold"))
     x, body, bodies = assemble([(lattice([-length] + lo, [0.0] + hi, dx, dtype, device), hot),
                                 (lattice([0.0] + lo, [length] + hi, dx, dtype, device), cold)])
     temperature = torch.where(body == 0, t_hot, t_cold).to(dtype)
@@ -63,7 +60,7 @@ def heat_slabs(dim: int = 1, dx: float = 0.001, length: float = 0.1, t_hot: floa
         fields=_thermal_fields(x, body, bodies, dx, temperature), body=body, bodies=bodies,
         box_lo=[-length - dx] + lo, box_hi=[length + dx] + hi, periodic=[False] + [True] * (dim - 1),
         effects=("heat_conduction",), snapshot=("T", ROLES),
-        physics={"rho0": 1000.0, "c0": 0.0, "g": [0.0] * dim},
+        physics={"g": [0.0] * dim},
         scales={"L": length, "T": length ** 2 / alpha, "t_hot": t_hot, "t_cold": t_cold},
         t_end=t_end if t_end is not None else (0.125 * length) ** 2 / alpha,
     )
@@ -81,9 +78,9 @@ def heat_square(dx: float = 0.0025, side: float = 0.1, t_initial: float = 350.0,
     has fallen by about a third of the difference. Density 1000 kg/m^3."""
     if dx <= 0:
         raise ValueError(f"scene heat_square: particle spacing dx must be positive, got {dx}")
-    material = {"density": 1000.0, "conductivity": conductivity, "heat_capacity": rho_c / 1000.0}
+    material = Material(1000.0, conductivity, rho_c / 1000.0, name="square")
     square = Body("square", "solid", material)
-    walls = Body("wall", "wall", dict(material, temperature=t_wall), fixed=("T",))
+    walls = Body("wall", "wall", material, fixed=("T",), boundary={"temperature": t_wall})
     x, body, bodies = assemble([(lattice([0.0, 0.0], [side, side], dx, dtype, device), square),
                                 (tank_walls([side, side], dx, wall_layers, open_top=False, dtype=dtype,
                                             device=device), walls)])
@@ -96,7 +93,7 @@ def heat_square(dx: float = 0.0025, side: float = 0.1, t_initial: float = 350.0,
         body=body, bodies=bodies,
         box_lo=[-pad, -pad], box_hi=[side + pad, side + pad], periodic=[False, False],
         effects=("heat_conduction",), snapshot=("T", ROLES),
-        physics={"rho0": 1000.0, "c0": 0.0, "g": [0.0, 0.0]},
+        physics={"g": [0.0, 0.0]},
         scales={"L": side, "T": side ** 2 / alpha, "t_initial": t_initial, "t_wall": t_wall},
         t_end=t_end if t_end is not None else 0.05 * side ** 2 / alpha,
     )
@@ -112,9 +109,9 @@ def heated_slab(dx: float = 0.001, length: float = 0.1, t_initial: float = 300.0
     run ends when 4 sqrt(alpha t) is half the slab. Density 1000 kg/m^3 (1-D)."""
     if dx <= 0:
         raise ValueError(f"scene heated_slab: particle spacing dx must be positive, got {dx}")
-    material = {"density": 1000.0, "conductivity": conductivity, "heat_capacity": rho_c / 1000.0}
+    material = Material(1000.0, conductivity, rho_c / 1000.0, name="slab")
     slab = Body("slab", "solid", material)
-    heater = Body("heater", "wall", dict(material, heat_flux=heat_flux), fixed=("T",))
+    heater = Body("heater", "wall", material, fixed=("T",), boundary={"heat_flux": heat_flux})
     pad = wall_layers * dx
     x, body, bodies = assemble([(lattice([0.0], [length], dx, dtype, device), slab),
                                 (lattice([-pad], [0.0], dx, dtype, device), heater)])
@@ -125,7 +122,7 @@ def heated_slab(dx: float = 0.001, length: float = 0.1, t_initial: float = 300.0
         name="heated_slab", dx=dx, fields=fields, body=body, bodies=bodies,
         box_lo=[-pad - dx], box_hi=[length + dx], periodic=[False],
         effects=("heat_conduction",), snapshot=("T", ROLES),
-        physics={"rho0": 1000.0, "c0": 0.0, "g": [0.0]},
+        physics={"g": [0.0]},
         scales={"L": length, "T": length ** 2 / alpha, "t_initial": t_initial, "heat_flux": heat_flux},
         t_end=t_end if t_end is not None else (0.125 * length) ** 2 / alpha,
     )
@@ -133,20 +130,30 @@ def heated_slab(dx: float = 0.001, length: float = 0.1, t_initial: float = 300.0
 
 def heated_tank(dx: float = 0.05, depth: float = 1.0, width: float = 1.0, t_warm: float = 320.0,
                 t_cold: float = 290.0, t_wall: float = 300.0, c0: float | None = None, wall_layers: int = 3,
-                t_end: float | None = None, dtype=torch.float64, device=None) -> Scene:
-    """The hydrostatic tank (fluids.hydrostatic_tank: water of depth H at rest under gravity, open at
-    the top) holding two bodies of water, the upper half warm and the lower half cold, in steel walls
-    that conduct and start at t_wall. Conduction does not move the water (no buoyancy): the flow is
-    the hydrostatic tank's, while heat flows between the layers and into the walls. Materials: WATER
-    and STEEL."""
-    tank = hydrostatic_tank(dx=dx, depth=depth, width=width, rho0=WATER["density"], c0=c0,
+                fluid_material: str = "water", wall_material: str = "steel", t_end: float | None = None,
+                dtype=torch.float64, device=None) -> Scene:
+    """The hydrostatic tank (fluids.hydrostatic_tank: a liquid of depth H at rest under gravity, open
+    at the top) holding two bodies of it, the upper half warm and the lower half cold, in walls that
+    conduct and start at t_wall. Conduction does not move the liquid (no buoyancy): the flow is the
+    hydrostatic tank's, while heat flows between the layers and into the walls. The materials are
+    named ones (conf/material): the liquid `fluid_material` (a fluid; water), the walls
+    `wall_material` (steel, copper, aluminium, ...)."""
+    liquid, solid = named(fluid_material), named(wall_material)
+    if not isinstance(liquid, Fluid):
+        raise ValueError(f"scene heated_tank: fluid_material={fluid_material!r} is not a fluid; choose a "
+                         f"material of kind fluid (water)")
+    if liquid.conductivity is None or solid.conductivity is None:
+        raise ValueError(f"scene heated_tank: its materials must conduct heat; "
+                         f"{(liquid if liquid.conductivity is None else solid).name} has no conductivity")
+    tank = hydrostatic_tank(dx=dx, depth=depth, width=width, rho0=liquid.rho0, c0=c0,
                             wall_layers=wall_layers, t_end=t_end, dtype=dtype, device=device)
     tank.name = "heated_tank"
-    # the same particles, the water split into two bodies and the walls given steel
+    # the same particles, the liquid split into two bodies of one material and the walls given theirs
     x = tank.fields["x"]
     fluid = tank.body == 0
-    warm, cold = Body("warm_water", "fluid", WATER), Body("cold_water", "fluid", WATER)
-    wall = Body("wall", "wall", STEEL)
+    liquid = liquid.replace(c0=tank.bodies[0].material.c0)  # the tank's sound speed
+    warm, cold = Body("warm_water", "fluid", liquid), Body("cold_water", "fluid", liquid)
+    wall = Body("wall", "wall", solid)
     body = torch.where(fluid, torch.where(x[:, 1] >= 0.5 * depth, 0, 1), 2)
     bodies = (warm, cold, wall)
     tank.body, tank.bodies = body, bodies

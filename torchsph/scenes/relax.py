@@ -9,7 +9,8 @@ from typing import Sequence
 
 import torch
 
-from ..bodies import FLUID
+from ..bodies import Body
+from ..materials import Fluid
 from .base import Scene
 from .geometry import lattice
 
@@ -41,10 +42,10 @@ def relaxed_lattice(lo: Sequence[float], hi: Sequence[float], dx: float, seed: i
         name="relax", dx=dx,
         fields={"x": x, "v": torch.zeros_like(x), "rho": torch.ones_like(x[:, 0]),
                 "m": torch.full_like(x[:, 0], dx ** dim)},
-        body=torch.zeros(x.shape[0], dtype=torch.long, device=x.device), bodies=(FLUID,),
+        body=torch.zeros(x.shape[0], dtype=torch.long, device=x.device),
+        bodies=(Body("fluid", "fluid", Fluid(1.0, c0=1.0, nu=dx / 8.0)),),
         box_lo=list(lo), box_hi=list(hi), periodic=[True] * dim, effects=("viscosity",),
-        physics={"rho0": 1.0, "c0": 1.0, "g": [0.0] * dim, "nu": dx / 8.0, "background_pressure": 0.0,
-                 "transport_pressure": 1.0},
+        physics={"g": [0.0] * dim, "transport_pressure": 1.0},
         scales={"L": 1.0, "U": 0.1}, t_end=settle * dx)
     solver = Solver(rest, scheme="transport_velocity", kernel=kernel, dtype=dtype, device=x.device)
     t_settle = settle * dx  # c0 = 1

@@ -41,7 +41,8 @@ class Term:
         raise NotImplementedError
 
     # optional: after_step(state) is called by the run loop after each step (a term's own bookkeeping,
-    # such as counting operator fallbacks), and counters() -> {name: tensor} reports its totals
+    # such as counting operator fallbacks), counters() -> {name: tensor} reports its totals, and
+    # diagnostics(state) -> {name: number} what it sees in one state (a column of diagnostics.csv)
 
     def __repr__(self) -> str:
         return f"{type(self).__name__}(effect={self.effect!r})"

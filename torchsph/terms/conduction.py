@@ -10,12 +10,12 @@ bodies of different materials). Cleary & Monaghan divide by m_i c_i; here C_i (t
 heat_capacity, J/K) is the particle's heat capacity from its body's material, rho c times its initial
 volume: for a fluid or a solid that is m_i c_i, and for a wall it is the wall material's (the mass
 and density of a wall's dummy particles are the fluid's, set by the wall model). The pair flux is
-antisymmetric, so the heat sum_i C_i T_i is conserved to round-off. The term couples every pair of bodies whose materials give a conductivity (walls and solids
-too). A body that holds "T" fixed (bodies.Body.fixed) is a boundary: at its material's temperature
-an isothermal one, whose particles show the conduction term the mirrored temperature 2 T_w - T~
-(IsothermalWall), or with its material's heat_flux one that puts that flux through its face
-(HeatFluxWall). The explicit step
-is stable for dt <= 0.125 h^2 / alpha_max, alpha = k / (rho c) (the viscous limit of Morris et al. 1997,
+antisymmetric, so the heat sum_i C_i T_i is conserved to round-off. The term couples every pair of
+bodies whose materials give a conductivity (walls and solids too). A body that holds "T" fixed
+(bodies.Body.fixed) is a boundary: at the temperature it prescribes (Body.boundary) an isothermal
+one, whose particles show the conduction term the mirrored temperature 2 T_w - T~ (IsothermalWall),
+or with a heat_flux one that puts that flux through its face (HeatFluxWall). The explicit step is
+stable for dt <= 0.125 h^2 / alpha_max, alpha = k / (rho c) (the viscous limit of Morris et al. 1997,
 eq. 9, for the diffusion equation), which the term gives the time-step controller.
 """
 from __future__ import annotations
@@ -41,10 +41,10 @@ register(Field("heat_capacity", "scalar", "J/K", "heat_capacity", role="static")
 register(Field("wall_distance", "scalar", "m", "wall_distance", role="static"))
 
 CFL_CONDUCTION = 0.125
-# the particles of a body that holds T fixed at its material's "temperature" and the conducting bodies
-# it bounds (wall i <- body j); the same for a body whose material gives a "heat_flux"
-ISOTHERMAL = Relation(dest=ROLES, src=ROLES, material="conductivity", dest_holds="T", dest_material="temperature")
-HEAT_FLUX = Relation(dest=ROLES, src=ROLES, material="conductivity", dest_holds="T", dest_material="heat_flux")
+# the particles of a body that holds T fixed at the "temperature" it prescribes (Body.boundary) and the
+# conducting bodies it bounds (wall i <- body j); the same for a body that prescribes a "heat_flux"
+ISOTHERMAL = Relation(dest=ROLES, src=ROLES, material="conductivity", dest_holds="T", dest_boundary="temperature")
+HEAT_FLUX = Relation(dest=ROLES, src=ROLES, material="conductivity", dest_holds="T", dest_boundary="heat_flux")
 
 
 def _shepard(state: State, pc: PairCache):
@@ -55,7 +55,7 @@ def _shepard(state: State, pc: PairCache):
 
 
 class IsothermalWall(SetTerm):
-    """The temperature an isothermal body (one that holds T fixed at its material's temperature T_w)
+    """The temperature an isothermal body (one that holds T fixed at the temperature T_w it prescribes)
     shows the conduction term: T_i = 2 T_w - T~_i, T~_i = sum_j T_j W_ij / sum_j W_ij over the
     conducting bodies it bounds, the antisymmetric mirror that puts T = T_w on the boundary between
     them (the temperature form of Adami, Hu & Adams 2012, JCP 231, eqs. 22-23, for the no-slip
@@ -70,14 +70,14 @@ class IsothermalWall(SetTerm):
     writes = ("T",)
 
     def __call__(self, state: State, pc: PairCache):
-        t_w = state.material("temperature")
+        t_w = state.boundary("temperature")
         seen, has = _shepard(state, pc)
         ghost = torch.where(has, 2.0 * t_w - seen, t_w)
         return {"T": torch.where(state.of_bodies(self.relation.ends(state.bodies)[0]), ghost, state["T"])}
 
 
 class HeatFluxWall(SetTerm):
-    """A wall that puts the heat flux q (W/m^2, its material's "heat_flux", positive into the body it
+    """A wall that puts the heat flux q (W/m^2, the "heat_flux" it prescribes, positive into the body it
     bounds) through its face: its particles show the conduction term T_i = T~_i + 2 d_i q / k_i, the
     mirror of a profile of gradient -q/k at the face (d_i: the particle's depth behind the face, the
     scene's wall_distance; k_i: the wall material's conductivity, which should be the bounded body's).
@@ -93,7 +93,7 @@ class HeatFluxWall(SetTerm):
 
     def __call__(self, state: State, pc: PairCache):
         seen, has = _shepard(state, pc)
-        ghost = seen + 2.0 * state["wall_distance"] * state.material("heat_flux") / state["conductivity"]
+        ghost = seen + 2.0 * state["wall_distance"] * state.boundary("heat_flux") / state["conductivity"]
         return {"T": torch.where(state.of_bodies(self.relation.ends(state.bodies)[0]) & has, ghost, state["T"])}
 
 

@@ -15,7 +15,7 @@ class GradientCorrection(SetTerm):
     the pressure force and the density gradient rebuild it (corrections.from_fields), so both use the
     same corrected kernel gradients. Writes the operator level each particle used (corrections.LEVELS),
     so fallbacks at free surfaces are visible, and counts the fluid particle-steps that fell back
-    (`counters`, which the run's summary reports)."""
+    (`counters`, which the run's summary reports) and those of each frame (`diagnostics`)."""
 
     name = "gradient_correction"
     reads = ("rho", "m")
@@ -32,6 +32,10 @@ class GradientCorrection(SetTerm):
 
     def counters(self) -> dict:
         return {"fallback_particle_steps": self.fallback_particle_steps}
+
+    def diagnostics(self, state: State) -> dict[str, int]:
+        """The fluid particles of this state whose operator fell back to a simpler one."""
+        return {"fallbacks": int(((state["operator_level"] < self.level) & state.destinations(self.relation)).sum())}
 
     def __call__(self, state: State, pc: PairCache):
         op = make_operator(self.operator, None, pc)

@@ -1,0 +1,147 @@
+"""Materials: what each body is made of, as checked constants (SI units).
+
+A scene gives every body a material (bodies.Body.material); a term reads the constants it needs from
+its bodies' materials: the fluid terms the fluid's rest density, sound speed, viscosity and equation
+of state; heat conduction the conductivity and heat capacity of every body that has them. Named
+materials are data, one file each in conf/material/ (water, steel, copper, aluminium), which a scene
+that lets the user choose a body's material looks up by name (`torchsph scene=heated_tank
+scene.wall_material=copper`).
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+from . import eos as eos_module
+from . import riemann
+
+# the named materials: conf/ ships inside the package (pyproject.toml); a source checkout has it on top
+_PACKAGE = Path(__file__).resolve().parent
+MATERIAL_DIR = next(d for d in (_PACKAGE / "conf" / "material", _PACKAGE.parent / "conf" / "material")
+                    if d.is_dir())
+
+
+def _positive(owner: str, name: str, value, allow_zero: bool = False) -> None:
+    """A constant must be a finite number above zero (or zero where allowed); the error names it."""
+    try:
+        ok = math.isfinite(float(value)) and (float(value) > 0 or allow_zero and float(value) == 0)
+    except (TypeError, ValueError):
+        ok = False
+    if not ok:
+        bound = "at least 0" if allow_zero else "above 0"
+        raise ValueError(f"material {owner}: {name} must be a finite number {bound}, got {value!r}")
+
+
+@dataclass(frozen=True)
+class Material:
+    """A body's material: its rest density and, for heat conduction, its thermal constants.
+
+    rho0:          rest density (kg/m^3).
+    conductivity:  k (W/(m K)); None: the body does not conduct heat.
+    heat_capacity: specific heat capacity c (J/(kg K)).
+    name:          the material's name (a file of conf/material, or the scene's own).
+    """
+
+    rho0: float
+    conductivity: float | None = None
+    heat_capacity: float | None = None
+    name: str = ""
+
+    def __post_init__(self):
+        _positive(self.label, "rho0", self.rho0)
+        if (self.conductivity is None) != (self.heat_capacity is None):
+            raise ValueError(f"material {self.label}: conductivity and heat_capacity come together "
+                             f"(a conducting body needs both), got {self.conductivity!r} and {self.heat_capacity!r}")
+        if self.conductivity is not None:
+            _positive(self.label, "conductivity", self.conductivity, allow_zero=True)
+            _positive(self.label, "heat_capacity", self.heat_capacity)
+
+    @property
+    def label(self) -> str:
+        return self.name or type(self).__name__.lower()
+
+    def replace(self, **changes) -> "Material":
+        """A copy with some constants changed (checked again)."""
+        unknown = sorted(set(changes) - {f.name for f in dataclasses.fields(self)})
+        if unknown:
+            allowed = ", ".join(f.name for f in dataclasses.fields(self) if f.name != "name")
+            raise ValueError(f"material {self.label} has no constant {unknown[0]!r}; allowed: {allowed}")
+        return dataclasses.replace(self, **changes)
+
+
+@dataclass(frozen=True)
+class Fluid(Material):
+    """A weakly compressible Newtonian liquid (Tait or linear equation of state), or an ideal gas.
+
+    c0:    the sound speed of the equation of state (m/s); a weakly compressible scene chooses it
+           (about 10 times its largest speed), so it belongs to the scene's fluid, not to the substance.
+    nu:    kinematic viscosity (m^2/s), used by the effect viscosity; may be a tensor for gradients.
+    eos:   tait, linear or ideal_gas (eos.EQUATIONS_OF_STATE).
+    gamma: the Tait exponent, or the gas's ratio of specific heats.
+    background_pressure: added to the pressure of a liquid's equation of state (Pa).
+    """
+
+    c0: float = 0.0
+    nu: float = 0.0
+    eos: str = "tait"
+    gamma: float = 7.0
+    background_pressure: float = 0.0
+
+    def __post_init__(self):
+        super().__post_init__()
+        if self.eos not in eos_module.EQUATIONS_OF_STATE:
+            raise ValueError(f"material {self.label}: unknown equation of state {self.eos!r}; choose one of "
+                             f"{sorted(eos_module.EQUATIONS_OF_STATE)}")
+
+    def equation_of_state(self):
+        cls = eos_module.EQUATIONS_OF_STATE[self.eos]
+        if cls is eos_module.Tait:
+            return cls(self.rho0, self.c0, self.gamma, self.background_pressure)
+        if cls is eos_module.IdealGas:
+            return cls(self.gamma)
+        return cls(self.rho0, self.c0, self.background_pressure)
+
+    @property
+    def gas(self) -> bool:
+        """The equation of state needs the internal energy e (an ideal gas)."""
+        return "e" in getattr(eos_module.EQUATIONS_OF_STATE[self.eos], "reads", ())
+
+    def pair_solver(self, eta: float | None, iterations: int):
+        """The Riemann solver of the pair fluxes: for a liquid the acoustic solver with the constant
+        sound speed c0 and Zhang's dissipation limiter eta; for an ideal gas the exact solver (local
+        sound speeds, `iterations` Newton steps)."""
+        if self.gas:
+            return riemann.exact_gas(self.gamma, iterations)
+        c0 = self.c0
+        return lambda rho_l, u_l, p_l, rho_r, u_r, p_r: riemann.acoustic(rho_l, u_l, p_l, rho_r, u_r, p_r, c0, eta)
+
+
+KINDS = {"material": Material, "fluid": Fluid}
+
+
+def names() -> list[str]:
+    """The named materials of conf/material."""
+    return sorted(p.stem for p in MATERIAL_DIR.glob("*.yaml"))
+
+
+def named(name: str, **changes) -> Material:
+    """The material of conf/material/NAME.yaml (its `kind`: material or fluid), with `changes`."""
+    import yaml
+
+    path = MATERIAL_DIR / f"{name}.yaml"
+    if not path.is_file():
+        raise ValueError(f"unknown material {name!r}; the named materials are {', '.join(names())} "
+                         f"(files in {MATERIAL_DIR})")
+    constants = yaml.safe_load(path.read_text()) or {}
+    kind = constants.pop("kind", "material")
+    if kind not in KINDS:
+        raise ValueError(f"{path}: kind must be one of {sorted(KINDS)}, got {kind!r}")
+    cls = KINDS[kind]
+    known = {f.name for f in dataclasses.fields(cls)}
+    unknown = sorted((set(constants) | set(changes)) - known)
+    if unknown:
+        raise ValueError(f"material {name}: no constant {unknown[0]!r} for a {kind}; allowed: "
+                         f"{', '.join(sorted(known - {'name'}))}")
+    return cls(**{"name": name, **constants, **changes})
