@@ -114,6 +114,7 @@ class PairCache:
         self.pairs, self.state, self.kernel, self.h = pairs, state, kernel, h
         self._values: dict[str, Tensor] = {}
         self._gathered: dict[str, tuple[Tensor, Tensor]] = {}
+        self._destinations: dict = {}  # relation -> (at_i, at_j)
 
     relation_mask: Tensor | None = None  # (P,) 1/0 on a masked view (see `masked`); None: every pair counts
 
@@ -194,11 +195,10 @@ class PairCache:
 
     def gather_destinations(self, relation) -> tuple[Tensor, Tensor]:
         """(at_i, at_j): whether each end of each pair is a destination of `relation` (bodies.Relation)."""
-        key = f"destinations of {relation}"
-        if key not in self._gathered:
+        if relation not in self._destinations:
             mask = self.state.destinations(relation)
-            self._gathered[key] = (mask[self.pairs.i], mask[self.pairs.j])
-        return self._gathered[key]
+            self._destinations[relation] = (mask[self.pairs.i], mask[self.pairs.j])
+        return self._destinations[relation]
 
     @property
     def computed(self) -> set[str]:

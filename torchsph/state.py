@@ -72,10 +72,12 @@ class State:
 
     def destinations(self, relation) -> Tensor:
         """(N,) bool: the particles a term with this relation (bodies.Relation) computes for, its
-        destinations. Cached like is_kind."""
-        if not self.bodies:
-            return self.of_roles(relation.dest)
-        return self.of_bodies(relation.ends(self.bodies)[0])
+        destinations. Cached like is_kind (the bodies' matching runs once)."""
+        key = ("destinations", relation)
+        if key not in self._masks:
+            self._masks[key] = self.of_roles(relation.dest) if not self.bodies else \
+                self.of_bodies(relation.ends(self.bodies)[0])
+        return self._masks[key]
 
     def integrating(self, name: str, roles) -> Tensor:
         """(N,) bool: the particles that integrate field `name`: those of the bodies with `roles` (the

@@ -73,7 +73,7 @@ class IsothermalWall(SetTerm):
         t_w = state.boundary("temperature")
         seen, has = _shepard(state, pc)
         ghost = torch.where(has, 2.0 * t_w - seen, t_w)
-        return {"T": torch.where(state.of_bodies(self.relation.ends(state.bodies)[0]), ghost, state["T"])}
+        return {"T": torch.where(state.destinations(self.relation), ghost, state["T"])}
 
 
 class HeatFluxWall(SetTerm):
@@ -94,7 +94,7 @@ class HeatFluxWall(SetTerm):
     def __call__(self, state: State, pc: PairCache):
         seen, has = _shepard(state, pc)
         ghost = seen + 2.0 * state["wall_distance"] * state.boundary("heat_flux") / state["conductivity"]
-        return {"T": torch.where(state.of_bodies(self.relation.ends(state.bodies)[0]) & has, ghost, state["T"])}
+        return {"T": torch.where(state.destinations(self.relation) & has, ghost, state["T"])}
 
 
 class HeatConduction(RateTerm):
