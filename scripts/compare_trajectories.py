@@ -5,8 +5,9 @@
     python scripts/compare_trajectories.py compare before.npz after.npz
 
 For every scene and each scheme the README documents for it (scripts/stability_sweep.py's DOCUMENTED,
-less the 67k-particle 3-D dam break), and the dam break with each corrected operator, the run's config is composed as the command line composes it,
-in float64 on one CPU thread, and advanced 200 steps; the particle fields are kept every 50 steps.
+less the 67k-particle 3-D dam break), and the dam break with each corrected operator, the run's
+config is composed as the command line composes it, in float64 on one CPU thread, and advanced 200
+steps; the particle fields (x, v, rho, p, e, T) are kept every 50 steps.
 `--ref` records with the code of another commit (a `git worktree`, its own copy of this script) and
 with the working tree, then prints, per run and field, the largest difference relative to the
 field's largest magnitude, and exits 1 when one is above --tol (1e-9: round-off of 200 steps).

@@ -19,8 +19,8 @@ from . import riemann
 
 # the named materials: conf/ ships inside the package (pyproject.toml); a source checkout has it on top
 _PACKAGE = Path(__file__).resolve().parent
-MATERIAL_DIR = next(d for d in (_PACKAGE / "conf" / "material", _PACKAGE.parent / "conf" / "material")
-                    if d.is_dir())
+MATERIAL_DIR = next((d for d in (_PACKAGE / "conf" / "material", _PACKAGE.parent / "conf" / "material")
+                     if d.is_dir()), _PACKAGE / "conf" / "material")
 
 
 def _positive(owner: str, name: str, value, allow_zero: bool = False) -> None:

@@ -51,6 +51,11 @@ def test_the_install_holds_the_configs_and_is_what_runs(installed, tmp_path):
                             "print(surrogates.__file__)"], capture_output=True, text=True, env=env, cwd=tmp_path,
                            check=True).stdout.split()
     assert all(Path(w).is_relative_to(installed) for w in where), where
+    # the named materials travel with the configs (torchsph/conf/material)
+    materials = subprocess.run([sys.executable, "-c", "from torchsph import materials; print(materials.MATERIAL_DIR); "
+                                "print(materials.named('copper').conductivity)"], capture_output=True, text=True,
+                               env=env, cwd=tmp_path, check=True).stdout.split()
+    assert Path(materials[0]).is_relative_to(installed) and materials[1] == "401.0"
 
 
 @pytest.mark.parametrize("command", sorted(COMMANDS))
