@@ -6,8 +6,9 @@ the scene's background pressure rho0 U^2, at L/dx = 50. The kinetic energy level
 8 L/U (it varies by 1.69 % over t = 8-10 L/U). u on x = L/2 and v on y = L/2, Shepard-interpolated over
 the fluid at Ghia's interior points and averaged over the frames at t = 8, 9, 10 L/U, are within 2.05 %
 (u) and 3.24 % (v) of U of Ghia's values (re-measured 2026-12-21 at a365270 and at the multi-body step,
-bit-identical; the earlier 0.67 % spread, 2.57 % and 2.18 % were measured at d58baa0 and no longer
-reproduce on this machine). The bounds below are 1.5x those.
+bit-identical; the CI machine gave 0.67 % spread, 2.57 % and 2.18 % for the same code: the energy
+still oscillates by 1-2 % there, and the CPUs' round-off differs over 14 600 steps). The bounds below are
+1.5x this machine's figures and hold both.
 Coarser runs measured the same way: L/dx = 40 4.8 % and 2.2 % (single frames up to 5.7 %); the
 largest single-frame error at t = 7-12 L/U is 5.0-9.5 % at L/dx = 30 and 7.5-15 % at L/dx = 25.
 delta_plus_sph is not used: its shifting, without the convective correction of the density, lets
