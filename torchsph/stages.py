@@ -5,10 +5,10 @@ that later terms read (the equation of state, the wall model, corrected gradient
 add contributions that are summed into the rates the integrator advances with. Inside the set stage a
 term runs after every term that writes a field it reads, on a body where it reads it: a term writes
 on its relation's destination bodies and reads on its destinations and sources (on its destinations
-only for the fields it names in `reads_own`). So the equation of
-state (fluid p from fluid rho) runs before the Adami wall model (wall p and rho from fluid p), which
-runs before the corrected operator (volumes m / rho of fluid and walls), whatever order the scheme
-lists them in; terms with no such dependency keep the scheme's order. A cycle, two terms that set
+only for the fields it names in `reads_own`). So the equation of state (fluid p from fluid rho) runs
+before the Adami wall model (wall p and rho from fluid p), which runs before the corrected operator
+(volumes m / rho of fluid and walls), whatever order the scheme lists them in; terms with no such
+dependency keep the scheme's order. A cycle, two terms that set
 one field on one body, or a rate term that reads a rate of its own stage is an error naming the terms.
 """
 from __future__ import annotations

@@ -54,6 +54,14 @@ class ParticleShifting(SetTerm):
         self.max_shift = max_shift * dx
         self.lambda_surface, self.lambda_free, self.lambda_region = lambda_surface, lambda_free, lambda_region
 
+    def _has_walls(self, state: State) -> bool:
+        """Whether the relation has sources that are not destinations among the state's bodies (matched
+        once per set of bodies, not every step)."""
+        if getattr(self, "_walls_of", None) is not state.bodies:
+            dest, src = self.relation.ends(state.bodies)
+            self._walls_of, self._walls = state.bodies, bool((src & ~dest).any())
+        return self._walls
+
     def __call__(self, state: State, pc: PairCache):
         p, g, d = pc.pairs, pc["gradW"], state.dim
         w_dx = pc.kernel.w(torch.tensor(self.dx, dtype=g.dtype, device=g.device), self.h)
@@ -84,8 +92,7 @@ class ParticleShifting(SetTerm):
         region = (lam < self.lambda_surface) | (near.squeeze(-1) > 0)
         shift = torch.where(region.unsqueeze(-1), tangential, shift)
         keep = (lam >= self.lambda_free) & state.destinations(self.relation)
-        dest, src = self.relation.ends(state.bodies)
-        if bool((src & ~dest).any()):  # walls: no shift next to them, faded in beyond (see the docstring)
+        if self._has_walls(state):  # no shift next to them, faded in beyond (see the docstring)
             wall_pair = 1.0 - fluid_pair.unsqueeze(-1)
             wall_near = (scatter(state.n, p, wall_pair, wall_pair).squeeze(-1) > 0).to(g.dtype)
             w = pc["W"].unsqueeze(-1) * fluid_pair.unsqueeze(-1)
