@@ -26,6 +26,7 @@ from .state import Kind
 ROLE_KINDS = {"fluid": Kind.FLUID, "wall": Kind.WALL, "moving_wall": Kind.MOVING_WALL, "rigid": Kind.RIGID,
               "solid": Kind.SOLID, "stress_point": Kind.STRESS_POINT}
 ROLES = tuple(ROLE_KINDS)
+FORMULATIONS = ("ul", "tl")  # a solid's updated- or total-Lagrangian SPH
 
 
 @dataclass(frozen=True)
@@ -43,6 +44,9 @@ class Body:
               heater's "heat_flux"), which its boundary terms read.
     moves:    whether the integrator drifts its particles with their velocity (default: a fluid moves;
               walls, including those that carry a velocity, and static solids keep their places).
+    formulation: a solid's "ul" (updated-Lagrangian: neighbours and gradients in the current
+              configuration, terms.solids) or "tl" (total-Lagrangian: in the reference configuration,
+              terms.total_lagrangian); every other role is "ul".
     """
 
     name: str
@@ -51,10 +55,16 @@ class Body:
     fixed: tuple[str, ...] = ()
     moves: bool | None = None
     boundary: dict = field(default_factory=dict, hash=False, compare=False)
+    formulation: str = "ul"
 
     def __post_init__(self):
         if self.role not in ROLE_KINDS:
             raise ValueError(f"body {self.name!r}: role must be one of {ROLES}, got {self.role!r}")
+        if self.formulation not in FORMULATIONS:
+            raise ValueError(f"body {self.name!r}: formulation must be one of {FORMULATIONS}, got {self.formulation!r}")
+        if self.formulation == "tl" and self.role != "solid":
+            raise ValueError(f"body {self.name!r}: the total-Lagrangian formulation is a solid's; a {self.role} "
+                             f"body is updated-Lagrangian (formulation='ul')")
         if self.moves is None:
             object.__setattr__(self, "moves", self.role == "fluid")
 
@@ -72,19 +82,25 @@ class Relation:
     other's in `src` (terms on the half pair list act on both ends). `dest` and `src` name roles or
     body names; `material` names a constant both bodies' materials must give (nonzero); `dest_holds`
     a field the destinations hold fixed and the sources do not (an isothermal wall and what it bounds);
-    `dest_boundary` a boundary value the destinations must prescribe (Body.boundary: its temperature)."""
+    `dest_boundary` a boundary value the destinations must prescribe (Body.boundary: its temperature);
+    `formulation` the Body.formulation both ends must have (None: any); `reference` that its pairs are
+    those of the reference configuration, found once from the initial positions and never rebuilt
+    (total-Lagrangian solids), not those of the current neighbour search."""
 
     dest: tuple[str, ...]
     src: tuple[str, ...]
     material: str | None = None
     dest_holds: str | None = None  # destinations hold this field fixed (Body.fixed), sources do not
     dest_boundary: str | None = None  # a value of Body.boundary the destinations must give
+    formulation: str | None = None
+    reference: bool = False
 
     def _matches(self, body: Body, names: Sequence[str], dest: bool) -> bool:
         held = self.dest_holds is None or (self.dest_holds in body.fixed) == dest
         conducts = self.material is None or bool(getattr(body.material, self.material, None))
         bounds = not dest or self.dest_boundary is None or body.boundary.get(self.dest_boundary) is not None
-        return (body.role in names or body.name in names) and held and conducts and bounds
+        formulated = self.formulation is None or body.formulation == self.formulation
+        return (body.role in names or body.name in names) and held and conducts and bounds and formulated
 
     def ends(self, bodies: Sequence[Body]) -> tuple[Tensor, Tensor]:
         """(B,) bool each: the bodies that are destinations, and those that are sources."""
@@ -112,7 +128,8 @@ class Relation:
     def __str__(self) -> str:
         return f"{'/'.join(self.dest)} <- {'/'.join(self.src)}" + (
             f" with {self.material}" if self.material else "") + (
-            f", holding {self.dest_holds}" if self.dest_holds else "")
+            f", holding {self.dest_holds}" if self.dest_holds else "") + (
+            f", {self.formulation}" if self.formulation else "") + (" (reference pairs)" if self.reference else "")
 
 
 # the relation of the fluid terms: fluid particles with their fluid and wall neighbours

@@ -29,6 +29,10 @@ def body_totals(state: State, g) -> dict[str, torch.Tensor]:
         out["total"] = out["total"] + out["internal"]
     if "S" in state and "e" not in state:  # with an energy equation e holds the stresses' work
         out["elastic"] = elastic_energy(state)
+    if "F" in state:  # total-Lagrangian solids: their stored energy
+        from .terms.total_lagrangian import stored_energy
+        out["elastic"] = out.get("elastic", 0.0) + stored_energy(state)
+    if "elastic" in out:
         out["total"] = out["total"] + out["elastic"]
     if "heat_capacity" in state:  # heat conduction: the heat of every conducting body, fluid or not (J, from 0 K)
         out["thermal"] = (state["heat_capacity"] * state["T"] * (state["conductivity"] > 0)).sum()
@@ -36,12 +40,13 @@ def body_totals(state: State, g) -> dict[str, torch.Tensor]:
 
 
 def elastic_energy(state: State) -> torch.Tensor:
-    """The strain energy of the elastic bodies, sum_i V_i (S_i : S_i / (4 G) + p_i^2 / (2 K)) with V = m /
-    rho (Hooke's law; materials.ElasticSolid), S : S of the 3-D deviator (terms.solids.deviator_square)."""
+    """The strain energy of the updated-Lagrangian elastic bodies, sum_i V_i (S_i : S_i / (4 G) + p_i^2 / (2 K))
+    with V = m / rho (Hooke's law; materials.ElasticSolid), S : S of the 3-D deviator
+    (terms.solids.deviator_square)."""
     from .terms.solids import deviator_square
 
     G, K = state.constant("shear_modulus"), state.constant("bulk_modulus")
-    solid = G > 0
+    solid = (G > 0) & state.of_bodies(torch.tensor([b.formulation == "ul" for b in state.bodies]))
     density = deviator_square(state["S"]) / (4.0 * torch.where(solid, G, 1.0)) + state["p"].square() / (2.0 * torch.where(solid, K, 1.0))
     return torch.where(solid, state["m"] / state["rho"] * density, 0.0).sum()
 

@@ -43,11 +43,12 @@ class KickDriftKick:
     with v^{n+1/2}; measured on the Taylor-Green vortex (L/dx = 25) it changes the fitted decay rate by
     under 1 % (lattice start 1.66x vs 1.68x, relaxed start 1.119x vs 1.120x with p_b = rho0 c0^2).
 
-    set_fields: fields a set term computes from the positions (``rho`` by summation density): the
-    step ends with the evaluation's value instead of advancing them by their rate.
+    set_fields: (field, relation) of the fields a set term computes from the positions (``rho`` by
+    summation density on the fluid, from det F on total-Lagrangian solids): on the relation's
+    destinations the step ends with the evaluation's value instead of advancing them by their rate.
     """
 
-    def __init__(self, set_fields: tuple[str, ...] = ()):
+    def __init__(self, set_fields: tuple = ()):
         self.set_fields = tuple(set_fields)
 
     def step(self, state: State, dt: float, evaluate: Callable[[State], State], wrap=None,
@@ -78,11 +79,13 @@ class KickDriftKick:
         predicted["x"] = wrap(x_new) if wrap is not None else x_new
         guess = state.replace(fields=predicted)
         out = evaluate(constrain(guess) if constrain is not None else guess)
-        ends = {r.of: out[r.of] if r.of in self.set_fields else
-                torch.where(_broadcast(kicked[r.name], out[r.of], bool),
-                            out[r.of] + half * (out[r.name] - state[r.name]) if r.of in constrained
-                            else halves[r.of] + half * out[r.name],
-                            out[r.of]) for r in rates}
+        ends = {r.of: torch.where(_broadcast(kicked[r.name], out[r.of], bool),
+                                  out[r.of] + half * (out[r.name] - state[r.name]) if r.of in constrained
+                                  else halves[r.of] + half * out[r.name],
+                                  out[r.of]) for r in rates}
+        for name, relation in self.set_fields:  # computed from the positions on these bodies
+            if name in ends:
+                ends[name] = torch.where(_broadcast(state.destinations(relation), out[name], bool), out[name], ends[name])
         if corrections:  # a displacement after the step (terms.shifting)
             shift = out[corrections[0].name]
             for c in corrections[1:]:

@@ -128,6 +128,9 @@ class Fluid(Material):
         return lambda rho_l, u_l, p_l, rho_r, u_r, p_r: riemann.acoustic(rho_l, u_l, p_l, rho_r, u_r, p_r, c0, eta)
 
 
+HYPERELASTIC = ("neo_hookean", "saint_venant_kirchhoff")  # the stored energies of total-Lagrangian solids
+
+
 @dataclass(frozen=True)
 class ElasticSolid(Material):
     """An isotropic linear elastic solid (Hooke's law for the deviatoric stress, a linear equation of
@@ -138,6 +141,9 @@ class ElasticSolid(Material):
     equation of state is p = c0^2 (rho - rho0) with c0^2 = K / rho0 (review eq. 33), or with a Hugoniot
     slope s > 0 the Mie-Grueneisen equation of its shock Hugoniot U_s = c0 + s u_p (review eqs. 34-36,
     eos.mie_gruneisen: gruneisen gamma0, volume_correction a), which reads the internal energy e.
+    hyperelastic: the stored energy a total-Lagrangian body of this material takes
+    (terms.total_lagrangian): "neo_hookean" (compressible, Bonet & Wood 2008 eq. 6.28) or
+    "saint_venant_kirchhoff" (Hooke's law in the Green strain); both have Hooke's small-strain limit.
     """
 
     youngs_modulus: float = 0.0
@@ -145,6 +151,7 @@ class ElasticSolid(Material):
     hugoniot_slope: float = 0.0
     gruneisen: float = 0.0
     volume_correction: float = 0.0
+    hyperelastic: str = "neo_hookean"
 
     def __post_init__(self):
         super().__post_init__()
@@ -155,6 +162,9 @@ class ElasticSolid(Material):
                              f"incompressible, which a weakly compressible solid cannot be), got {nu!r}")
         _positive(self.label, "hugoniot_slope", self.hugoniot_slope, allow_zero=True)
         _positive(self.label, "gruneisen", self.gruneisen, allow_zero=True)
+        if self.hyperelastic not in HYPERELASTIC:
+            raise ValueError(f"material {self.label}: hyperelastic must be one of {', '.join(HYPERELASTIC)}, "
+                             f"got {self.hyperelastic!r}")
         if self.hugoniot_slope and self.hugoniot_slope <= 1.0:
             raise ValueError(f"material {self.label}: hugoniot_slope s must be above 1 (U_s = c0 + s u_p; metals "
                              f"1.2-1.6), got {self.hugoniot_slope!r}")
@@ -171,6 +181,11 @@ class ElasticSolid(Material):
     @property
     def shear_modulus(self) -> float:
         return self.youngs_modulus / (2.0 * (1.0 + self.poisson_ratio))
+
+    @property
+    def lame_lambda(self) -> float:
+        """Lame's first constant lambda = K - 2 G / 3."""
+        return self.bulk_modulus - 2.0 * self.shear_modulus / 3.0
 
     @property
     def c0(self) -> float:

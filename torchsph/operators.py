@@ -110,8 +110,11 @@ class PairCache:
     (rho_i, rho_j); `cache.computed` lists what was evaluated (tests assert on it).
     """
 
-    def __init__(self, pairs: Pairs, state: State, kernel: Kernel, h: float):
+    def __init__(self, pairs: Pairs, state: State, kernel: Kernel, h: float, geometry: dict | None = None):
         self.pairs, self.state, self.kernel, self.h = pairs, state, kernel, h
+        # what depends on the pair geometry alone (W, grad W, `fixed` quantities): a reference pair source
+        # passes the same dict every step, so it is computed once for the run
+        self._geometry: dict[str, object] = {} if geometry is None else geometry
         self._values: dict[str, Tensor] = {}
         self._gathered: dict[str, tuple[Tensor, Tensor]] = {}
         self._destinations: dict = {}  # relation -> (at_i, at_j)
@@ -128,7 +131,8 @@ class PairCache:
         view.relation_mask = mask
         return view
 
-    def subset(self, index: Tensor, flip: Tensor | None = None, reducers=None) -> "PairCache":
+    def subset(self, index: Tensor, flip: Tensor | None = None, reducers=None,
+               geometry: dict | None = None) -> "PairCache":
         """The cache of the pairs at positions `index` of this one (a relation's pairs, see
         operators.select_relation), with its own lazy values; `flip` (per selected pair) swaps the ends
         so that i is the relation's destination (r_ij then points from j to i as always)."""
@@ -137,7 +141,7 @@ class PairCache:
         if flip is not None:
             sign = torch.where(flip, -1.0, 1.0).to(rij.dtype).unsqueeze(-1)
             i, j, rij = torch.where(flip, j, i), torch.where(flip, i, j), sign * rij
-        return PairCache(Pairs(i, j, rij, p.r[index], p.n, reducers), self.state, self.kernel, self.h)
+        return PairCache(Pairs(i, j, rij, p.r[index], p.n, reducers), self.state, self.kernel, self.h, geometry)
 
     def of(self, relation) -> "PairCache":
         """The cache of a relation's pairs among these (bodies.Relation), from the state's bodies; the
@@ -159,9 +163,17 @@ class PairCache:
     }
 
     def __getitem__(self, name: str) -> Tensor:
-        if name not in self._values:
-            self._values[name] = self.RECIPES[name](self)
-        return self._values[name]
+        if name not in self._geometry:
+            self._geometry[name] = self.RECIPES[name](self)
+        return self._geometry[name]
+
+    def fixed(self, key: str, compute: Callable[[], object]):
+        """A quantity of the pair geometry alone, computed on first request by `compute()` and kept with
+        the geometry: for one evaluation on the current neighbours, for the whole run on a reference pair
+        source (the corrected reference gradients of total-Lagrangian solids)."""
+        if key not in self._geometry:
+            self._geometry[key] = compute()
+        return self._geometry[key]
 
     def refresh(self, state: State, changed) -> None:
         """A set term replaced some fields: drop their stale gathers."""
@@ -202,7 +214,7 @@ class PairCache:
 
     @property
     def computed(self) -> set[str]:
-        return set(self._values) | set(self._gathered)
+        return set(self._geometry) | set(self._values) | set(self._gathered)
 
 
 # ---- operator forms (Xu et al. 2023 review, section 2.1; Monaghan 2005 Rep. Prog. Phys. 68) ----

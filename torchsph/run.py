@@ -401,6 +401,7 @@ def summarise(solver: Solver, files: RunFiles, wall: float, steps: int, code: in
         "status": STATUS.get(code, "interrupted"),
         "exit_code": code, "message": failure, "scene": solver.scene.name, "scheme": solver.scheme_name,
         "kernel": solver.kernel.name, "h_over_dx": solver.h / solver.scene.dx, "dtype": str(solver.dtype).removeprefix("torch."),
+        "formulations": {b.name: b.formulation for b in solver.scene.bodies if b.role == "solid"},
         "particles": state.n, "fluid_particles": int(state.is_kind(Kind.FLUID).sum()),
         "steps": steps, "time": state.time, "wall_s": wall,
         "particle_steps_per_s": state.n * steps / max(wall, 1e-9),

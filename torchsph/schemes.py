@@ -27,6 +27,7 @@ from .terms import HeatConduction, HeatFluxWall, IsothermalWall, surface_tension
 from .terms import ArtificialStress, SplashTensionRelease, SummationDensity, TransportVelocity
 from .terms import (DeviatoricWork, HookeStressRate, JohnsonCookReturn, RadialReturn, SolidPressure, StressForce, SwegleCriterion, TensileArtificialStress,
                     VelocityGradient, XSPH, ConservativeSmoothing)
+from .terms import DeformationGradient, HourglassControl, HyperelasticStress, PiolaForce, ReferenceViscosity
 from .terms.solids import SOLID_RELATION
 from .terms.stress_points import (ON_STRESS_POINTS, STRESS_POINTS, StressPointContinuity, StressPointForce,
                                   StressPointVelocity, VelocityPointDensity)
@@ -65,6 +66,7 @@ class Physics:
     stress_exponent: float = 4.0  # artificial_stress: the exponent n of f_ij^n
     xsph_epsilon: float = 0.5  # xsph: epsilon of the smoothed drift velocity (Monaghan 1989)
     smoothing_alpha: float = 0.05  # conservative_smoothing: the fraction of the neighbours' mean taken per step
+    hourglass_alpha: float = 10.0  # hourglass_control: Ganzenmueller's (2015) alpha on total-Lagrangian solids
 
     def pair_solver(self):
         return self.fluid.pair_solver(self.riemann_eta, self.riemann_iterations)
@@ -77,7 +79,9 @@ FLUID_CONSTANTS = {f.name for f in dataclasses.fields(Fluid)} - {"name"}  # what
 # the effects that act on other bodies than a fluid; the others need the scene's fluid and a scene
 # without one builds none of them
 SOLID_EFFECTS = ("solid_mechanics", "solid_artificial_viscosity", "artificial_stress", "plasticity", "swegle_criterion",
-                 "xsph", "conservative_smoothing", "stress_points")
+                 "xsph", "conservative_smoothing", "stress_points", "hourglass_control")
+# what total-Lagrangian bodies do not carry yet: their stress is hyperelastic
+WITHOUT_TOTAL_LAGRANGIAN = ("plasticity", "stress_points")
 # what the stress points do not carry yet: their stress is elastic, with the linear equation of state
 WITHOUT_STRESS_POINTS = ("artificial_stress", "plasticity", "swegle_criterion")
 WITHOUT_FLUID = ("heat_conduction",) + SOLID_EFFECTS
@@ -91,10 +95,11 @@ SCHEMES: dict[str, tuple[str, ...]] = {
     "riemann": ("riemann_flux", "muscl"),
     "riemann_first_order": ("riemann_flux",),
     "transport_velocity": ("transport_velocity",),
-    # updated-Lagrangian solids (terms.solids): Monaghan's viscosity and, against the tensile
-    # instability, the artificial stress (Gray, Monaghan & Swift 2001); solid_plain shows the instability
-    "solid": ("solid_artificial_viscosity", "artificial_stress"),
-    "solid_plain": ("solid_artificial_viscosity",),
+    # solids: Monaghan's viscosity; on updated-Lagrangian bodies (terms.solids) against the tensile
+    # instability the artificial stress (Gray, Monaghan & Swift 2001), which solid_plain leaves out to show
+    # the instability; on total-Lagrangian bodies (terms.total_lagrangian) the hourglass control
+    "solid": ("solid_artificial_viscosity", "artificial_stress", "hourglass_control"),
+    "solid_plain": ("solid_artificial_viscosity", "hourglass_control"),
 }
 
 
@@ -171,6 +176,8 @@ def _solid_terms(ph: Physics, ctx: Context) -> list[Term]:
     terms = [SolidPressure(ctx.damage, ctx.mie_gruneisen), VelocityGradient(ph.operator), HookeStressRate(),
              Continuity(SOLID_RELATION, name="solid_continuity"),
              StressForce(with_stress, ph.stress_exponent, ph.dx if with_stress else None, ph.operator == "kgc")]
+    # total-Lagrangian bodies (terms.total_lagrangian), on the reference pairs
+    terms += [DeformationGradient(), HyperelasticStress(), PiolaForce()]
     if ctx.mie_gruneisen:  # the pressure depends on the internal energy: the energy equation of solids
         terms += [ThermalEnergy(SOLID_RELATION, name="solid_pressure_work"), DeviatoricWork()]
     return terms
@@ -200,7 +207,8 @@ EFFECTS: dict[str, Callable[[Physics, Context], list[Term]]] = {
     "solid_mechanics": _solid_terms,
     "solid_artificial_viscosity": lambda ph, ctx: [_named(ArtificialViscosity(
         ph.solid_alpha, ctx.solid_wave_speed, ph.h, True, "v", SOLID_RELATION, heating=ctx.mie_gruneisen),
-        "solid_artificial_viscosity")],
+        "solid_artificial_viscosity"), ReferenceViscosity(ph.solid_alpha, ph.h)],
+    "hourglass_control": lambda ph, ctx: [HourglassControl(ph.hourglass_alpha)],
     "artificial_stress": lambda ph, ctx: [TensileArtificialStress(ph.stress_epsilon)],
     # the constraint stage, on bodies with a yield stress: linear hardening or Johnson-Cook
     "plasticity": lambda ph, ctx: [RadialReturn(), JohnsonCookReturn(ctx.damage)],
@@ -247,6 +255,24 @@ def _check_stress_points(effects: Sequence[str], physics: Physics, bodies: Seque
                          "(Mie-Grueneisen) needs the particles' own stress (scene.stress_points=false)")
 
 
+def _check_total_lagrangian(effects: Sequence[str], bodies: Sequence[Body]) -> None:
+    """Total-Lagrangian bodies and what they do not carry yet: named, with the fix."""
+    tl = [b for b in bodies if b.formulation == "tl"]
+    if not tl:
+        return
+    clash = [e for e in effects if e in WITHOUT_TOTAL_LAGRANGIAN]
+    if clash:
+        raise ValueError(f"effect {clash[0]!r} acts on updated-Lagrangian solids, and body {tl[0].name!r} is "
+                         f"total-Lagrangian (hyperelastic); run it with scene.formulation=ul")
+    for b in tl:
+        if not isinstance(b.material, ElasticSolid):
+            raise ValueError(f"total-Lagrangian body {b.name!r} needs an elastic material (materials.ElasticSolid), "
+                             f"got {b.material!r}")
+        if b.material.mie_gruneisen:
+            raise ValueError(f"total-Lagrangian body {b.name!r}: its material has a Hugoniot slope (Mie-Grueneisen), "
+                             f"and the total-Lagrangian stress is hyperelastic; run it with scene.formulation=ul")
+
+
 def build_stages(effects: Sequence[str], physics: Physics, bodies: Sequence[Body]) -> tuple[Stage, Stage, Stage]:
     """The step's stages (torchsph.stages): the set terms in the order their fields call for, the rate
     terms, then the constraints. Without a fluid only the effects of WITHOUT_FLUID are built, and a term whose relation
@@ -263,6 +289,7 @@ def build_stages(effects: Sequence[str], physics: Physics, bodies: Sequence[Body
         raise ValueError(f"effect {solid_effects[0]!r} acts on elastic solids (a body with role solid and a "
                          f"materials.ElasticSolid material) and this scene has none; choose a fluid scheme "
                          f"(delta_sph, wcsph, riemann, ...) or a solid scene (oscillating_plate)")
+    _check_total_lagrangian(effects, bodies)
     if "plasticity" in effects and not any(getattr(b.material, "yield_stress", None) for b in bodies):
         raise ValueError("effect 'plasticity' returns the stress of bodies with a yield stress (a "
                          "materials.ElasticPlasticSolid material) and this scene has none")

@@ -20,7 +20,7 @@ from .hooks import Hook
 from .integrators import AdaptiveTimeStep, KickDriftKick
 from .kernels import get_kernel
 from .materials import Fluid
-from .neighbours import Box, NeighbourList, pairs_from_indices
+from .neighbours import Box, NeighbourList, Pairs, find_pairs, pairs_from_indices
 from .operators import PairCache, PairRate, pair_sum_matrices, scatter_all, select_relation
 from .scenes.base import Scene
 from .schemes import FLUID_CONSTANTS, SET_BY_THE_SOLVER, Physics, build_stages, check_inputs, effects_of
@@ -93,12 +93,13 @@ class Solver:
         check_inputs(self.terms, self._provided)
         self.timestep = AdaptiveTimeStep(self.h, fluid.nu if fluid else 0.0, **(cfl or {}),
                                          terms=tuple(t for t in self.terms if hasattr(t, "time_step_limit")))
-        self.integrator = KickDriftKick(set_fields=tuple(f for t in self.terms for f in t.from_positions))
+        self.integrator = KickDriftKick(set_fields=tuple((f, t.relation) for t in self.terms for f in t.from_positions))
         self.box = Box.from_bounds(scene.box_lo, scene.box_hi, scene.periodic, device=self.device, dtype=dtype)
         self.state = self._allocate(scene)
         support = self.kernel.support(self.h)
         self._check_periodic_extent(support * (1.0 + skin))
         self._relate()
+        self._find_reference_pairs()
         self.neighbours = NeighbourList(support, self.box, skin=skin * support, links=self._search_links)
         self.timings: dict[str, float] = defaultdict(float)
         self.calls: dict[str, int] = defaultdict(int)
@@ -136,22 +137,48 @@ class Solver:
                 and (f.always or f.name in written)]
 
     def _relate(self) -> None:
-        """The relations of the step's pair terms, the body links the neighbour search keeps (their
-        union: no pair that no term asks for is searched) and each relation's links."""
+        """The relations of the step's pair terms, the body links the neighbour search keeps (the union
+        of the current-configuration relations: no pair that no term asks for is searched), those of the
+        reference pairs (the union of the reference relations, bodies.Relation.reference) and each
+        relation's links."""
         bodies = self.scene.bodies
         self.relations = tuple(dict.fromkeys(t.relation for t in self.terms if t.uses_pairs))
-        self.links = body_links(self.relations, bodies)
-        # a relation that holds every searched pair uses the whole list; a one-sided one selects its pairs
-        # (oriented); a two-sided one that holds part of them sees the whole list with a mask
+        self.links = body_links([r for r in self.relations if not r.reference], bodies)
+        self.reference_links = body_links([r for r in self.relations if r.reference], bodies)
+        # a relation that holds every pair of its source uses the whole list; a one-sided one selects its
+        # pairs (oriented); a two-sided one that holds part of them sees the whole list with a mask
         self._selected, self._masked = {}, {}
         for relation in self.relations:
             table, dest = relation.links(bodies), relation.orientation(bodies)
             if dest is not None:
                 self._selected[relation] = (table.to(self.device), dest.to(self.device))
-            elif not torch.equal(table, self.links):
+            elif not torch.equal(table, self.reference_links if relation.reference else self.links):
                 self._masked[relation] = table.to(self.device)
         everything = bool(self.links.all())
         self._search_links = None if everything else (self.state.body, self.links.to(self.device))
+        self._searches = bool(self.links.any())  # a scene of total-Lagrangian solids alone searches nothing
+
+    def _relation_views(self, relations, body, i, j) -> dict:
+        """Each one-sided relation's pairs among (i, j) (positions and flips) and each masked relation's mask."""
+        views = {rel: select_relation(*self._selected[rel], body, i, j) for rel in relations if rel in self._selected}
+        views.update({rel: self._masked[rel][body[i], body[j]].to(self.dtype) for rel in relations if rel in self._masked})
+        return views
+
+    def _find_reference_pairs(self) -> None:
+        """The reference pair source: the pairs of the reference relations among the initial positions X
+        (r < the kernel support), found once and never rebuilt, with their relations' views; the
+        geometry (reference W, grad W and what the terms fix on it) is kept across steps."""
+        self._reference, self._reference_geometry = None, {}
+        if not bool(self.reference_links.any()):
+            return
+        x0 = self.scene.fields["x"].detach().to(device=self.device, dtype=self.dtype)
+        links = None if bool(self.reference_links.all()) else (self.state.body, self.reference_links.to(self.device))
+        found = find_pairs(x0, self.kernel.support(self.h), self.box, links)
+        reducers = pair_sum_matrices(found.i, found.j, self.scene.n, self.dtype) \
+            if self.device.type == "cpu" and found.count else None
+        pairs = Pairs(found.i, found.j, found.rij, found.r, found.n, reducers)
+        views = self._relation_views([r for r in self.relations if r.reference], self.state.body, found.i, found.j)
+        self._reference = (pairs, views)
 
     def replace_term(self, name: str, term) -> object:
         """Put `term` (a Term with the same interface, e.g. surrogates.LearnedTerm) in place of the step's
@@ -172,6 +199,7 @@ class Solver:
         check_inputs(self.terms, self._provided)
         before = self.links
         self._relate()  # the new term may ask for other pairs
+        self._find_reference_pairs()
         if not torch.equal(before, self.links):
             self.neighbours.links = self._search_links
         self._built_for = -1  # select the relations' pairs again
@@ -227,17 +255,17 @@ class Solver:
 
     @torch._dynamo.disable  # data-dependent search: runs eagerly between the compiled parts of a step
     def _candidates(self, state: State):
+        if not self._searches:
+            empty = torch.zeros(0, dtype=torch.long, device=self.device)
+            return empty, empty, {}, None
         i, j = self._timed("neighbours", self.neighbours.candidates, state["x"])
         self.last_pair_count = i.numel()
         if self._built_for != self.neighbours.n_builds:  # the pair list is fixed between builds
             self._built_for = self.neighbours.n_builds
             # each one-sided relation's pairs (oriented), each masked relation's mask and, on CPU, the
             # sparse pair-sum matrices
-            b_i, b_j = state.body[i], state.body[j]
-            selected = {rel: select_relation(table, dest, state.body, i, j)
-                        for rel, (table, dest) in self._selected.items()}
-            selected.update({rel: table[b_i, b_j].to(self.dtype) for rel, table in self._masked.items()})
-            self._per_build = (selected,
+            current = [r for r in self.relations if not r.reference]
+            self._per_build = (self._relation_views(current, state.body, i, j),
                                pair_sum_matrices(i, j, self.scene.n, self.dtype)
                                if self.device.type == "cpu" and i.numel() else None)
         return (i, j) + self._per_build
@@ -248,13 +276,26 @@ class Solver:
         timed = self._compiled is None
         pairs = self._timed("pair_geometry", pairs_from_indices, state["x"], i, j, self.box, reducers) \
             if timed else pairs_from_indices(state["x"], i, j, self.box, reducers)
-        cache = PairCache(pairs, state, self.kernel, self.h)
-        caches = {None: cache}  # relation -> its pair cache, made when a term first asks for it
+        caches = {None: PairCache(pairs, state, self.kernel, self.h)}  # key -> its pair cache, made on first use
+        if self._reference is not None:  # the reference pairs, with the geometry kept across steps
+            caches["reference"] = PairCache(self._reference[0], state, self.kernel, self.h,
+                                            self._reference_geometry.setdefault("reference", {}))
+
+        def views_of(relation):
+            return self._reference[1] if relation.reference else selected
+
+        def source_of(relation):  # the key of the pair list a relation's pairs come from (and are scattered on)
+            if relation in self._selected:
+                return relation
+            return "reference" if relation.reference else None
 
         def cache_of(relation):
-            key = relation if relation in selected else None
+            views = views_of(relation)
+            key = relation if relation in views else source_of(relation)
             if key not in caches:
-                caches[key] = cache.masked(selected[key]) if key in self._masked else cache.subset(*selected[key])
+                base = caches["reference" if relation.reference else None]
+                caches[key] = base.masked(views[key]) if key in self._masked else base.subset(
+                    *views[key], geometry=self._reference_geometry.setdefault(key, {}) if relation.reference else None)
             return caches[key]
 
         rates: dict[str, torch.Tensor] = {}
@@ -269,9 +310,10 @@ class Solver:
             else:
                 for k, v in out.items():
                     if isinstance(v, PairRate):
-                        key = term.relation if term.relation in self._selected else None
+                        key = source_of(term.relation)
                         if term.relation in self._masked:  # outside the relation a pair gives nothing
-                            keep = selected[term.relation].bool().reshape((-1,) + (1,) * (v.to_i.dim() - 1))
+                            keep = views_of(term.relation)[term.relation].bool().reshape(
+                                (-1,) + (1,) * (v.to_i.dim() - 1))
                             v = PairRate(torch.where(keep, v.to_i, 0.0), torch.where(keep, v.to_j, 0.0))
                         pair_rates.setdefault((key, k), []).append(v)
                     else:

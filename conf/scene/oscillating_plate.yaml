@@ -12,3 +12,4 @@ poisson_ratio: 0.3975
 tip_speed: 0.001        # V_f: the free end starts at V_f c0, c0 = sqrt(K / rho0) (tip amplitude 1.2 % of L)
 clamp_layers: 4         # columns of clamped particles behind x = 0
 periods: 2.25           # the default run's length in thin-plate periods
+formulation: ul          # ul: updated-Lagrangian SPH; tl: total-Lagrangian (reference neighbours, no tensile instability)

@@ -108,3 +108,28 @@ def test_gradcheck_one_stress_point_step(operator):
 
     args = tuple(t.clone().requires_grad_(True) for t in (x0 / scene.dx, v0, S0 / 1e8))
     assert torch.autograd.gradcheck(step, args, eps=1e-6, atol=1e-5, rtol=1e-4)
+
+
+@pytest.mark.parametrize("hyperelastic", ["neo_hookean", "saint_venant_kirchhoff"])
+def test_gradcheck_one_total_lagrangian_step(hyperelastic):
+    """A total-Lagrangian step (deformation gradient, hyperelastic stress, Piola force, hourglass control,
+    the artificial viscosity on the reference pairs) w.r.t. the current positions and velocities; the
+    reference configuration is data (its pairs and corrected gradients, fixed at the start)."""
+    import dataclasses
+
+    scene = make_scene("oscillating_plate", dx=0.004, length=0.016, thickness=0.008, formulation="tl")  # 8 + 8 particles
+    scene = dataclasses.replace(scene, bodies=tuple(dataclasses.replace(b, material=b.material.replace(
+        hyperelastic=hyperelastic)) for b in scene.bodies))
+    solver = Solver(scene, scheme="solid_plain", physics={"operator": "kgc"})
+    gen = torch.Generator().manual_seed(2)
+    X = scene.fields["x"]
+    x = X + 0.05 * scene.dx * torch.randn(X.shape, generator=gen, dtype=X.dtype)
+    v = torch.randn(X.shape, generator=gen, dtype=X.dtype)
+
+    def step(x, v):
+        state = solver.state.replace(fields={"x": x * scene.dx, "v": v})
+        out = solver.advance(solver.state.replace(fields=solver.evaluate(state).fields), 1e-5)
+        return out["x"] / scene.dx, out["v"], out["rho"] / 1000.0, out["P"] / 1e6
+
+    args = (x / scene.dx).requires_grad_(True), v.clone().requires_grad_(True)
+    assert torch.autograd.gradcheck(step, args, eps=1e-6, atol=1e-5, rtol=1e-4)

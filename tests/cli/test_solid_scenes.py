@@ -36,6 +36,23 @@ def test_the_plate_experiment_runs_as_validated_and_reports_its_period(tmp_path)
     assert summary["results"]["theory_period_s"] == pytest.approx(0.2540, abs=5e-4)
 
 
+def test_scene_formulation_tl_runs_the_plate_total_lagrangian(tmp_path):
+    """scene.formulation=tl: the plate and its clamp are total-Lagrangian (reference pairs, hourglass control,
+    no artificial stress even under scheme=solid); the trajectory holds F, P and the density from det F."""
+    out = tmp_path / "tl"
+    torchsph("scene=oscillating_plate", "scheme=solid", "scene.formulation=tl", "operator=kgc", "kernel.h_over_dx=1.0",
+             "scene.dx=0.005", "t_end=0.02", "output=minimal", f"output.dir={out}", check=0)
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["formulations"] == {"plate": "tl", "clamp": "tl"}, summary
+    with h5py.File(out / "trajectory.h5", "r") as f:
+        names = set(f)
+        assert {"deformation_gradient", "first_piola_kirchhoff_stress", "density"} <= names, names
+        assert "deviatoric_stress" not in names and "artificial_stress" not in names
+        F, rho = f["deformation_gradient"][-1], f["density"][-1]
+        assert np.abs(F - np.eye(2)).max() > 1e-5  # the plate has bent
+        assert np.allclose(rho, 1000.0 / np.linalg.det(F), rtol=1e-5)  # float32
+
+
 def test_a_fluid_scheme_on_the_plate_names_scheme_solid(tmp_path):
     proc = torchsph("scene=oscillating_plate", "scene.dx=0.005", "t_end=0.01", f"output.dir={tmp_path / 'bad'}")
     assert proc.returncode == 2 and "scheme=solid" in proc.stderr, proc.stderr

@@ -122,7 +122,7 @@ def test_the_clamp_holds_its_velocity_and_the_plate_carries_stress():
 
 def test_a_solid_scene_builds_only_the_solid_relation_and_refuses_fluid_schemes():
     solver = _plate()
-    assert [str(r) for r in solver.relations] == ["solid <- solid"]
+    assert [str(r) for r in solver.relations] == ["solid <- solid, ul"]
     assert {t.effect for t in solver.terms} == {"solid_mechanics", "solid_artificial_viscosity", "artificial_stress"}
     assert "artificial_stress" not in {t.effect for t in _plate(scheme="solid_plain").terms}
     assert {"S", "dS", "grad_v"} <= set(solver.fields) and "T" not in solver.fields

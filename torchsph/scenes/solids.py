@@ -8,7 +8,7 @@ from pathlib import Path
 import torch
 
 from ..analytic import cantilever_mode, plate_period
-from ..bodies import Body, assemble
+from ..bodies import FORMULATIONS, Body, assemble
 from ..hooks import Hook
 from ..materials import ElasticPlasticSolid, ElasticSolid, named, names
 from ..schemes import SCHEMES
@@ -20,6 +20,12 @@ from .geometry import lattice
 FLUIDS_ONLY = {e: "the scene is a solid; its numerical effects come with scheme=solid (or solid_plain, without "
                "the artificial stress)" for name, effects in SCHEMES.items() if not name.startswith("solid")
                for e in effects}
+
+
+def _check_formulation(scene: str, formulation: str) -> None:
+    if formulation not in FORMULATIONS:
+        raise ValueError(f"scene {scene}: formulation must be one of {', '.join(FORMULATIONS)} (updated- or "
+                         f"total-Lagrangian SPH), got {formulation!r}")
 
 
 class TipDeflection(Hook):
@@ -85,7 +91,7 @@ def oscillation_period(times, values) -> float:
 def oscillating_plate(dx: float = 0.002, length: float = 0.2, thickness: float = 0.02, rho0: float = 1000.0,
                       youngs_modulus: float = 2.0e6, poisson_ratio: float = 0.3975, tip_speed: float = 0.001,
                       clamp_layers: int = 4, periods: float = 2.25, t_end: float | None = None,
-                      dtype=torch.float64, device=None) -> Scene:
+                      formulation: str = "ul", dtype=torch.float64, device=None) -> Scene:
     """A plate (2-D, plane strain) of `length` L and `thickness` H clamped at x = 0 and set vibrating in
     its first bending mode (Gray, Monaghan & Swift 2001, section 4.2): v_y = V_f c0 F(x) / F(L) with F the
     cantilever's first mode (kL = 1.875, analytic.cantilever_mode), V_f = tip_speed and c0 = sqrt(K /
@@ -95,15 +101,18 @@ def oscillating_plate(dx: float = 0.002, length: float = 0.2, thickness: float =
     The clamp is `clamp_layers` columns of the plate at x < 0 that hold their velocity at zero
     (bodies.Body.fixed) while they take part in the stress. Thin-plate theory gives the period
     T = 2 pi / omega, omega^2 = E H^2 k^4 / (12 rho0 (1 - nu^2)) (analytic.plate_period; 0.254 s for the
-    defaults); by default the run lasts `periods` of it. The tip's deflection is written as tip.csv."""
+    defaults); by default the run lasts `periods` of it. The tip's deflection is written as tip.csv.
+    formulation: "ul" (updated-Lagrangian, terms.solids) or "tl" (total-Lagrangian, terms.total_lagrangian)
+    for the plate and its clamp."""
     if dx <= 0:
         raise ValueError(f"scene oscillating_plate: particle spacing dx must be positive, got {dx}")
     if thickness < 2 * dx:
         raise ValueError(f"scene oscillating_plate: the plate is {thickness:g} m thick, less than two particles "
                          f"of dx = {dx:g} m; choose dx <= {thickness / 2:g}")
+    _check_formulation("oscillating_plate", formulation)
     material = ElasticSolid(rho0, youngs_modulus=youngs_modulus, poisson_ratio=poisson_ratio, name="plate")
-    plate = Body("plate", "solid", material, moves=True)
-    clamp = Body("clamp", "solid", material, fixed=("v",), moves=False)
+    plate = Body("plate", "solid", material, moves=True, formulation=formulation)
+    clamp = Body("clamp", "solid", material, fixed=("v",), moves=False, formulation=formulation)
     half = 0.5 * thickness
     x, body, bodies = assemble([(lattice([0.0, -half], [length, half], dx, dtype, device), plate),
                                 (lattice([-clamp_layers * dx, -half], [0.0, half], dx, dtype, device), clamp)])

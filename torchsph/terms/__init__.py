@@ -10,6 +10,7 @@ from .plasticity import JohnsonCookReturn, RadialReturn
 from .solids import (DeviatoricWork, HookeStressRate, SolidPressure, StressForce, SwegleCriterion, TensileArtificialStress,
                      VelocityGradient, XSPH, ConservativeSmoothing)
 from .splash import SplashTensionRelease
+from .total_lagrangian import DeformationGradient, HourglassControl, HyperelasticStress, PiolaForce, ReferenceViscosity
 from .surface_tension import ColourGradient, InterfaceCurvature, SurfaceTensionForce, surface_tension_terms
 from .transport import ArtificialStress, SummationDensity, TransportVelocity
 from .momentum import EquationOfState, Gravity, PressureForce
@@ -22,4 +23,5 @@ __all__ = ["Term", "SetTerm", "RateTerm", "ConstraintTerm", "HeatConduction", "H
            "WallGhostVelocity", "WallPressure", "ParticleShifting", "SplashTensionRelease", "ThermalEnergy", "FirstOrder", "Muscl", "NumberVolume", "PrimitiveGradients",
            "ColourGradient", "InterfaceCurvature", "SurfaceTensionForce", "surface_tension_terms",
            "RiemannFlux", "RiemannWall", "HookeStressRate", "JohnsonCookReturn", "RadialReturn", "SolidPressure", "StressForce", "SwegleCriterion", "XSPH", "ConservativeSmoothing", "DeviatoricWork",
-           "TensileArtificialStress", "VelocityGradient", "ArtificialStress", "SummationDensity", "TransportVelocity"]
+           "TensileArtificialStress", "VelocityGradient", "ArtificialStress", "SummationDensity", "TransportVelocity",
+           "DeformationGradient", "HourglassControl", "HyperelasticStress", "PiolaForce", "ReferenceViscosity"]

@@ -10,8 +10,8 @@ from .base import ConstraintTerm
 from .solids import deviator_square
 
 # the solids of each plasticity model (materials.ElasticPlasticSolid, materials.JohnsonCookSolid)
-PLASTIC_RELATION = Relation(dest=("solid",), src=(), material="linear_hardening")
-JOHNSON_COOK_RELATION = Relation(dest=("solid",), src=(), material="johnson_cook")
+PLASTIC_RELATION = Relation(dest=("solid",), src=(), material="linear_hardening", formulation="ul")
+JOHNSON_COOK_RELATION = Relation(dest=("solid",), src=(), material="johnson_cook", formulation="ul")
 BISECTIONS = 40  # the Johnson-Cook return's bisection steps: the plastic strain increment to 1e-12 of its bound
 
 

@@ -21,9 +21,9 @@ from ..operators import PairCache, PairRate, scatter
 from ..state import State
 from .base import RateTerm, SetTerm
 
-# a solid with its solid neighbours (all solid bodies: the same equations hold across them, as in
-# Gray et al. 2001's colliding rings)
-SOLID_RELATION = Relation(dest=("solid",), src=("solid",))
+# an updated-Lagrangian solid with its updated-Lagrangian solid neighbours (all such bodies: the same
+# equations hold across them, as in Gray et al. 2001's colliding rings)
+SOLID_RELATION = Relation(dest=("solid",), src=("solid",), formulation="ul")
 SOLID_OPERATORS = ("sph", "kgc")  # the velocity gradient's and stress force's kernel gradient
 
 

@@ -39,8 +39,8 @@ from ..state import State
 from .base import RateTerm, SetTerm
 
 # stress point i <- its velocity points j, and velocity point i <- its stress points j
-STRESS_POINTS = Relation(dest=("stress_point",), src=("solid",))
-VELOCITY_POINTS = Relation(dest=("solid",), src=("stress_point",))
+STRESS_POINTS = Relation(dest=("stress_point",), src=("solid",), formulation="ul")
+VELOCITY_POINTS = Relation(dest=("solid",), src=("stress_point",), formulation="ul")
 # the stress points alone (per-particle terms: the equation of state, the stress rate)
 ON_STRESS_POINTS = Relation(dest=("stress_point",), src=())
 
