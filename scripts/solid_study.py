@@ -1,11 +1,13 @@
 """Part 4 of scripts/accuracy_vs_time.py: what accuracy costs in time for the solids (imported from there,
-or run alone: `python scripts/solid_study.py --plate 5,10,20 --taylor 6,8,10 --tension 1,0.5`).
+or run alone: `python scripts/solid_study.py --plate 5,10,20 --cantilever 5,10 --taylor 6,8,10 --tension 1,0.5`).
 
     plate    the oscillating plate (Gray, Monaghan & Swift 2001) in its first mode, float64, from 0.45 of the
              thin-plate period T = 0.254 s on in steps of T/50 until the tip's first zero crossing (T/2 in
              theory; as tests/validation/test_oscillating_plate.py): |period / T - 1| against the
              wall time, over H/dx, for the velocity gradient and stress force plain or corrected (kgc),
-             the kernel, and each tensile-instability remedy; at V_f = 0.001 and at 0.01.
+             the kernel, and each tensile-instability remedy; at V_f = 0.001 and at 0.01; and total-Lagrangian.
+    cantilever the plate under a static tip load (scene cantilever), float64, relaxed to rest: |deflection /
+             Euler-Bernoulli - 1| against the wall time, over H/dx, total- and updated-Lagrangian.
     taylor   the Taylor bar (OFHC copper at 190 m/s, Johnson-Cook), float32, to rest: |final length /
              measured - 1| (Johnson & Cook 1983) against the wall time, over D0/dx, for the viscosity, the
              operator and each remedy.
@@ -35,7 +37,7 @@ from torchsph.diagnostics import SimulationError  # noqa: E402
 from torchsph.plots import new_figure, save_figure  # noqa: E402
 from torchsph.reference import taylor_copper  # noqa: E402
 from torchsph.scenes import make_scene  # noqa: E402
-from torchsph.scenes.solids import TensionWave, TipDeflection  # noqa: E402
+from torchsph.scenes.solids import StaticTip, TensionWave, TipDeflection  # noqa: E402
 from torchsph.scenes.taylor_bar import TaylorBar  # noqa: E402
 from torchsph.solver import Solver  # noqa: E402
 
@@ -49,6 +51,15 @@ PLATE = {  # V_f = 0.001 unless named: the regime of thin-plate theory, stable w
     "kgc, conservative smoothing": ("solid_plain", "wendland", 1.0, {"operator": "kgc"}, ("conservative_smoothing",), {}),
     "V_f 0.01, kgc, artificial stress": ("solid", "wendland", 1.0, {"operator": "kgc"}, (), {"tip_speed": 0.01}),
     "V_f 0.01, kgc, no remedy": ("solid_plain", "wendland", 1.0, {"operator": "kgc"}, (), {"tip_speed": 0.01}),
+    # total-Lagrangian (terms.total_lagrangian): the reference neighbours, the hourglass control's alpha = 10
+    "tl, wendland h=dx": ("solid_plain", "wendland", 1.0, {}, (), {"formulation": "tl"}),
+    "tl, wendland h=1.5dx": ("solid_plain", "wendland", 1.5, {}, (), {"formulation": "tl"}),
+    "V_f 0.01, tl, wendland h=dx": ("solid_plain", "wendland", 1.0, {}, (), {"formulation": "tl", "tip_speed": 0.01}),
+}
+CANTILEVER = {  # the static tip load: total-Lagrangian unless named
+    "tl, wendland h=1.5dx": ("solid_plain", "wendland", 1.5, {}, (), {}),
+    "tl, wendland h=dx": ("solid_plain", "wendland", 1.0, {}, (), {}),
+    "ul, kgc, wendland h=dx": ("solid_plain", "wendland", 1.0, {"operator": "kgc"}, (), {"formulation": "ul"}),
 }
 TAYLOR = {
     "sph, alpha 0.2": ("solid", "wendland", 1.5, {}, (), {}),
@@ -64,18 +75,19 @@ TENSION = {
     "stress points": ("solid_plain", "wendland", 1.5, {}, (), {"stress_points": True}),
     "stress points, kgc": ("solid_plain", "wendland", 1.5, {"operator": "kgc"}, (), {"stress_points": True}),
 }
-TESTS = {"plate": PLATE, "taylor": TAYLOR, "tension": TENSION}
-UNITS = {"plate": "H/dx", "taylor": "D0/dx", "tension": "dx (mm)"}
+TESTS = {"plate": PLATE, "cantilever": CANTILEVER, "taylor": TAYLOR, "tension": TENSION}
+UNITS = {"plate": "H/dx", "cantilever": "H/dx", "taylor": "D0/dx", "tension": "dx (mm)"}
 # the resolutions each variant runs at: the first variant of each test at all of them, the others at the
 # first and the last (a remedy's cost and effect, not its convergence)
-DEFAULTS = {"plate": (5, 8, 10), "taylor": (4, 6, 8), "tension": (1.0, 0.5)}
-QUICK = {"plate": (3,), "taylor": (4,), "tension": (4.0,)}
+DEFAULTS = {"plate": (5, 8, 10), "cantilever": (5, 10), "taylor": (4, 6, 8), "tension": (1.0, 0.5)}
+QUICK = {"plate": (3,), "cantilever": (3,), "taylor": (4,), "tension": (4.0,)}
 PLATE_START, TAYLOR_SPEED = 0.45, 190.0
 
 
 def add_arguments(ap) -> None:
     ap.add_argument("--no-solids", action="store_true", help="skip part 4 (solids)")
     ap.add_argument("--plate", default=None, help="part 4 plate H/dx values, e.g. 5,10 (empty: none)")
+    ap.add_argument("--cantilever", default=None, help="part 4 cantilever H/dx values, e.g. 5,10 (empty: none)")
     ap.add_argument("--taylor", default=None, help="part 4 Taylor bar D0/dx values, e.g. 4,6 (empty: none)")
     ap.add_argument("--tension", default=None, help="part 4 bar_tension dx values in mm, e.g. 1,0.5 (empty: none)")
 
@@ -127,6 +139,18 @@ def plate_run(label: str, across: int) -> dict:
             "error": None if failed or math.isnan(ratio) else abs(ratio - 1)}
 
 
+def cantilever_run(label: str, across: int) -> dict:
+    variant = CANTILEVER[label]
+    scene = make_scene("cantilever", dx=0.02 / across, **variant[5])
+    solver, tip = _solver(scene, variant), StaticTip(scene)
+    wall, failed = _timed(solver, scene.t_end, tip)
+    r = tip.summary()
+    return {"test": "cantilever", "variant": label, "n": across, "particles": scene.n, "steps": solver.state.step,
+            "wall_s": wall, "failed": failed, "value": r["deflection_over_euler_bernoulli"],
+            "timoshenko": r["deflection_over_timoshenko"],
+            "error": None if failed else abs(r["deflection_over_euler_bernoulli"] - 1)}
+
+
 def taylor_run(label: str, across: int) -> dict:
     variant = TAYLOR[label]
     scene = make_scene("taylor_bar", dx=0.00762 / across, velocity=TAYLOR_SPEED, **variant[5])
@@ -150,13 +174,13 @@ def tension_run(label: str, dx_mm: float) -> dict:
             "closest": r["closest_spacing_dx"], "error": None if failed or math.isnan(period_error) else abs(period_error)}
 
 
-RUNS = {"plate": plate_run, "taylor": taylor_run, "tension": tension_run}
+RUNS = {"plate": plate_run, "cantilever": cantilever_run, "taylor": taylor_run, "tension": tension_run}
 
 
 def run(cfg: dict, out_dir: Path, command: str, threads: int) -> dict:
     wall0, load0 = time.perf_counter(), os.getloadavg()[0]
-    print(f"\npart 4: solids; plate H/dx {list(cfg['plate'])}, Taylor bar D0/dx {list(cfg['taylor'])}, bar in "
-          f"tension dx {list(cfg['tension'])} mm", flush=True)
+    print(f"\npart 4: solids; plate H/dx {list(cfg['plate'])}, cantilever H/dx {list(cfg['cantilever'])}, Taylor bar "
+          f"D0/dx {list(cfg['taylor'])}, bar in tension dx {list(cfg['tension'])} mm", flush=True)
     rows = []
     for test, variants in TESTS.items():
         sizes = cfg[test]
@@ -200,9 +224,10 @@ def keep_unrun(part4: dict, old: dict | None, out_dir: Path) -> dict:
 def plot(rows, path) -> None:
     from matplotlib.ticker import NullFormatter
 
-    fig = new_figure((13.0, 4.2))
-    axes = fig.subplots(1, 3)
+    fig = new_figure((17.0, 4.2))
+    axes = fig.subplots(1, len(TESTS))
     titles = {"plate": "oscillating plate: |T / T_thin plate - 1|",
+              "cantilever": "cantilever, tip load: |delta / delta_Euler-Bernoulli - 1|",
               "taylor": f"Taylor bar {TAYLOR_SPEED:g} m/s: |L / L_measured - 1|",
               "tension": "bar in tension: noise growth over 10 periods"}
     for ax, test in zip(axes, TESTS):
@@ -229,6 +254,8 @@ def _cell(r, test) -> str:
         return f"x{r['growth']:.3g}, {100 * r['value']:+.2f} %"
     if test == "taylor":
         return f"{100 * r['value']:+.1f} % (D {100 * r['diameter_error']:+.1f} %)"
+    if test == "cantilever":
+        return f"{100 * (r['value'] - 1):+.2f} % (Timoshenko {100 * (r['timoshenko'] - 1):+.2f} %)"
     return f"{100 * (r['value'] - 1):+.2f} %"
 
 
@@ -241,7 +268,10 @@ def markdown(part4: dict) -> str:
           "for this part). Wall time of `Solver.run`. Plot: solids_error_vs_time.png.\n"),
          ("Oscillating plate (Gray, Monaghan & Swift 2001; float64, to just past the tip's first zero crossing): the "
           "period from that crossing over thin-plate theory's T = 0.254 s, at the tip speed V_f = 0.001 (small "
-          "deflections, as the theory) unless a row names V_f = 0.01 (tip amplitude 11 % of L). Taylor bar (OFHC copper at "
+          "deflections, as the theory) unless a row names V_f = 0.01 (tip amplitude 11 % of L); `tl` rows are "
+          "total-Lagrangian (scene.formulation=tl, the hourglass control at alpha = 10), the others updated-Lagrangian. "
+          "Cantilever (the plate under a 1 N/m tip load, relaxed to rest over two first-mode periods, float64): the tip's "
+          "deflection over Euler-Bernoulli's (over Timoshenko's, with shear, in brackets). Taylor bar (OFHC copper at "
           f"{TAYLOR_SPEED:g} m/s, float32, to rest): the final length against Johnson & Cook's {1e3 * measured[0]:.2f} mm "
           f"(face diameter against {1e3 * measured[1]:.2f} mm in brackets); `alpha` is `scheme.solid_alpha` (the "
           "scene's 0.2 by default). Bar in tension (bar_tension: 1e-3 stretch, 10 wave periods, no viscosity, "

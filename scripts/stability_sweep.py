@@ -53,9 +53,13 @@ DOCUMENTED = {
     # solids (no fluid: the solid schemes)
     "oscillating_plate": {"+experiment=oscillating_plate": ["+experiment=oscillating_plate"],
                           "solid scene.tip_speed=0.01 operator=kgc kernel.h_over_dx=1.0": [
-                              "scheme=solid", "scene.tip_speed=0.01", "operator=kgc", "kernel.h_over_dx=1.0"]},
+                              "scheme=solid", "scene.tip_speed=0.01", "operator=kgc", "kernel.h_over_dx=1.0"],
+                          "solid_plain scene.formulation=tl kernel.h_over_dx=1.0": [
+                              "scheme=solid_plain", "scene.formulation=tl", "kernel.h_over_dx=1.0"]},
+    "cantilever": {"solid_plain": ["scheme=solid_plain"]},
     "bar_impact": {"solid": ["scheme=solid"]},
-    "rubber_rings": {"solid": ["scheme=solid"]},
+    "rubber_rings": {"solid": ["scheme=solid"], "solid_plain scene.formulation=tl": ["scheme=solid_plain",
+                                                                                    "scene.formulation=tl"]},
     "bar_tension": {"solid_plain": ["scheme=solid_plain"],
                     "solid_plain stress_points": ["scheme=solid_plain", "scene.stress_points=true"]},
     "taylor_bar": {"solid": ["scheme=solid"]},

@@ -111,6 +111,19 @@ def plate_period(length: float, thickness: float, rho0: float, youngs_modulus: f
     return 2.0 * math.pi / math.sqrt(omega2)
 
 
+def cantilever_deflection(load: float, at: float, thickness: float, youngs_modulus: float, poisson_ratio: float,
+                          shear: bool = False) -> float:
+    """The deflection under a tip load of a plate clamped at x = 0 in plane strain, per unit depth: Euler-
+    Bernoulli's delta = P a^3 / (3 E' I) at the load's position a, E' = E / (1 - nu^2), I = H^3 / 12 (Timoshenko
+    & Gere 1972, Mechanics of Materials, Table G-1 case 1); shear=True adds Timoshenko's shear deflection
+    P a / (kappa G H), kappa = 5/6 (Timoshenko & Goodier 1970, Theory of Elasticity, sec. 21)."""
+    bending = load * at ** 3 / (3.0 * youngs_modulus / (1.0 - poisson_ratio ** 2) * thickness ** 3 / 12.0)
+    if not shear:
+        return bending
+    G = youngs_modulus / (2.0 * (1.0 + poisson_ratio))
+    return bending + load * at / (5.0 / 6.0 * G * thickness)
+
+
 def bar_impact_stress(material, speed: float) -> float:
     """The stress magnitude at the face of a bar that hits a rigid wall at `speed` v in uniaxial strain
     (1-D; Meyers 1994, Dynamic Behavior of Materials, sections 2.2 and 7.2). Elastic: rho0 c_L v with c_L^2 =

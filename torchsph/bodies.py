@@ -47,6 +47,8 @@ class Body:
     formulation: a solid's "ul" (updated-Lagrangian: neighbours and gradients in the current
               configuration, terms.solids) or "tl" (total-Lagrangian: in the reference configuration,
               terms.total_lagrangian); every other role is "ul".
+    bonds:    the bodies this one is joined to as one piece (a clamp to its plate): a total-Lagrangian
+              body takes its reference neighbours in itself and in these, and contact leaves them out.
     """
 
     name: str
@@ -56,6 +58,7 @@ class Body:
     moves: bool | None = None
     boundary: dict = field(default_factory=dict, hash=False, compare=False)
     formulation: str = "ul"
+    bonds: tuple[str, ...] = ()
 
     def __post_init__(self):
         if self.role not in ROLE_KINDS:
@@ -85,7 +88,9 @@ class Relation:
     `dest_boundary` a boundary value the destinations must prescribe (Body.boundary: its temperature);
     `formulation` the Body.formulation both ends must have (None: any); `reference` that its pairs are
     those of the reference configuration, found once from the initial positions and never rebuilt
-    (total-Lagrangian solids), not those of the current neighbour search."""
+    (total-Lagrangian solids), not those of the current neighbour search; `pieces`: "within" holds the
+    pairs inside one piece only (a body and the bodies it bonds with, Body.bonds), "between" those of
+    two different pieces only (contact), None both."""
 
     dest: tuple[str, ...]
     src: tuple[str, ...]
@@ -94,6 +99,7 @@ class Relation:
     dest_boundary: str | None = None  # a value of Body.boundary the destinations must give
     formulation: str | None = None
     reference: bool = False
+    pieces: str | None = None
 
     def _matches(self, body: Body, names: Sequence[str], dest: bool) -> bool:
         held = self.dest_holds is None or (self.dest_holds in body.fixed) == dest
@@ -111,7 +117,11 @@ class Relation:
         """(B, B) bool: links[a, b] when a pair of a particle of body a and one of body b belongs here."""
         dest, src = self.ends(bodies)
         one_way = dest.unsqueeze(1) & src.unsqueeze(0)
-        return one_way | one_way.T
+        table = one_way | one_way.T
+        if self.pieces is not None:
+            joined = one_piece(bodies)
+            table = table & (joined if self.pieces == "within" else ~joined)
+        return table
 
     def orientation(self, bodies: Sequence[Body]) -> Tensor | None:
         """For a one-sided relation (no body both destination and source) the destination mask (B,),
@@ -123,19 +133,33 @@ class Relation:
         """Whether the scene has a destination body of this relation and, when it names sources, a source
         body too (else the term is not built: a wall term in a scene without fluid)."""
         dest, src = self.ends(bodies)
-        return bool(dest.any()) and (not self.src or bool(src.any()))
+        return bool(dest.any()) and (not self.src or bool(src.any())) and (self.pieces is None or bool(self.links(bodies).any()))
 
     def __str__(self) -> str:
         return f"{'/'.join(self.dest)} <- {'/'.join(self.src)}" + (
             f" with {self.material}" if self.material else "") + (
             f", holding {self.dest_holds}" if self.dest_holds else "") + (
-            f", {self.formulation}" if self.formulation else "") + (" (reference pairs)" if self.reference else "")
+            f", {self.formulation}" if self.formulation else "") + (" (reference pairs)" if self.reference else "") + (
+            f", {self.pieces} pieces" if self.pieces else "")
 
 
 # the relation of the fluid terms: fluid particles with their fluid and wall neighbours
 FLUID_RELATION = Relation(dest=("fluid",), src=("fluid", "wall", "moving_wall"))
 # fluid particles with their fluid neighbours only (free-slip viscous stresses, the Riemann flux)
 FLUID_FLUID = Relation(dest=("fluid",), src=("fluid",))
+
+
+def one_piece(bodies: Sequence[Body]) -> Tensor:
+    """(B, B) bool: the bodies that are one piece, each with itself and with those it bonds (Body.bonds)."""
+    names = [b.name for b in bodies]
+    unknown = sorted({n for b in bodies for n in b.bonds} - set(names))
+    if unknown:
+        raise ValueError(f"a body bonds with {unknown[0]!r}, which the scene does not have (bodies: {', '.join(names)})")
+    table = torch.eye(len(bodies), dtype=torch.bool)
+    for a, body in enumerate(bodies):
+        for name in body.bonds:
+            table[a, names.index(name)] = table[names.index(name), a] = True
+    return table
 
 
 def body_links(relations: Sequence[Relation], bodies: Sequence[Body]) -> Tensor:

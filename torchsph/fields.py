@@ -89,6 +89,7 @@ for _f in (
     Field("v", "vector", "m/s", "velocity"),
     Field("rho", "scalar", "kg/m^3", "density"),
     Field("m", "scalar", "kg", "mass", role="static"),
+    Field("a_ext", "vector", "m/s^2", "external_acceleration", role="static"),  # a load per particle (terms.momentum)
     Field("p", "scalar", "Pa", "pressure", zero_start=True),  # set terms write it on their own bodies
     Field("e", "scalar", "J/kg", "internal_energy"),
     # rates: Monaghan (2005) leapfrog advances each field `of` with its rate (integrators.KickDriftKick)

@@ -394,8 +394,10 @@ def summarise(solver: Solver, files: RunFiles, wall: float, steps: int, code: in
     """What summary.json holds for a run that took `steps` steps in `wall` seconds and ended with `code`."""
     e0, e1 = solver.initial_totals, solver.totals()
     mass0, energy0 = float(e0["mass"]), float(e0["total"])
-    # a flow that starts at rest with no potential energy (Couette, the cavity, the droplet) has none to drift from
+    # a flow that starts at rest with no potential energy (Couette, the cavity, the droplet) has none to drift
+    # from, nor a solid at rest whose strain energy is round-off (the cantilever, loaded from rest)
     energy_scale = max(abs(energy0), abs(float(e0["kinetic"])))
+    energy_scale = energy_scale if energy_scale > 1e-6 * abs(float(e1["total"])) else 0.0
     state = solver.state
     return {
         "status": STATUS.get(code, "interrupted"),

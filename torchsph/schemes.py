@@ -27,7 +27,8 @@ from .terms import HeatConduction, HeatFluxWall, IsothermalWall, surface_tension
 from .terms import ArtificialStress, SplashTensionRelease, SummationDensity, TransportVelocity
 from .terms import (DeviatoricWork, HookeStressRate, JohnsonCookReturn, RadialReturn, SolidPressure, StressForce, SwegleCriterion, TensileArtificialStress,
                     VelocityGradient, XSPH, ConservativeSmoothing)
-from .terms import DeformationGradient, HourglassControl, HyperelasticStress, PiolaForce, ReferenceViscosity
+from .terms import (DeformationGradient, ExternalForce, HourglassControl, HyperelasticStress, PenaltyContact, PiolaForce,
+                    ReferenceViscosity)
 from .terms.solids import SOLID_RELATION
 from .terms.stress_points import (ON_STRESS_POINTS, STRESS_POINTS, StressPointContinuity, StressPointForce,
                                   StressPointVelocity, VelocityPointDensity)
@@ -67,6 +68,7 @@ class Physics:
     xsph_epsilon: float = 0.5  # xsph: epsilon of the smoothed drift velocity (Monaghan 1989)
     smoothing_alpha: float = 0.05  # conservative_smoothing: the fraction of the neighbours' mean taken per step
     hourglass_alpha: float = 10.0  # hourglass_control: Ganzenmueller's (2015) alpha on total-Lagrangian solids
+    contact_stiffness: float = 1.0  # contact: the penalty's kappa, in units of the bodies' E* (terms.contact)
 
     def pair_solver(self):
         return self.fluid.pair_solver(self.riemann_eta, self.riemann_iterations)
@@ -79,7 +81,7 @@ FLUID_CONSTANTS = {f.name for f in dataclasses.fields(Fluid)} - {"name"}  # what
 # the effects that act on other bodies than a fluid; the others need the scene's fluid and a scene
 # without one builds none of them
 SOLID_EFFECTS = ("solid_mechanics", "solid_artificial_viscosity", "artificial_stress", "plasticity", "swegle_criterion",
-                 "xsph", "conservative_smoothing", "stress_points", "hourglass_control")
+                 "xsph", "conservative_smoothing", "stress_points", "hourglass_control", "contact", "external_force")
 # what total-Lagrangian bodies do not carry yet: their stress is hyperelastic
 WITHOUT_TOTAL_LAGRANGIAN = ("plasticity", "stress_points")
 # what the stress points do not carry yet: their stress is elastic, with the linear equation of state
@@ -209,6 +211,8 @@ EFFECTS: dict[str, Callable[[Physics, Context], list[Term]]] = {
         ph.solid_alpha, ctx.solid_wave_speed, ph.h, True, "v", SOLID_RELATION, heating=ctx.mie_gruneisen),
         "solid_artificial_viscosity"), ReferenceViscosity(ph.solid_alpha, ph.h)],
     "hourglass_control": lambda ph, ctx: [HourglassControl(ph.hourglass_alpha)],
+    "contact": lambda ph, ctx: [PenaltyContact(ph.dx, ph.contact_stiffness)],
+    "external_force": lambda ph, ctx: [ExternalForce()],  # the scene's load per particle, a_ext
     "artificial_stress": lambda ph, ctx: [TensileArtificialStress(ph.stress_epsilon)],
     # the constraint stage, on bodies with a yield stress: linear hardening or Johnson-Cook
     "plasticity": lambda ph, ctx: [RadialReturn(), JohnsonCookReturn(ctx.damage)],

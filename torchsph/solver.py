@@ -99,7 +99,6 @@ class Solver:
         support = self.kernel.support(self.h)
         self._check_periodic_extent(support * (1.0 + skin))
         self._relate()
-        self._find_reference_pairs()
         self.neighbours = NeighbourList(support, self.box, skin=skin * support, links=self._search_links)
         self.timings: dict[str, float] = defaultdict(float)
         self.calls: dict[str, int] = defaultdict(int)
@@ -143,20 +142,28 @@ class Solver:
         relation's links."""
         bodies = self.scene.bodies
         self.relations = tuple(dict.fromkeys(t.relation for t in self.terms if t.uses_pairs))
-        self.links = body_links([r for r in self.relations if not r.reference], bodies)
-        self.reference_links = body_links([r for r in self.relations if r.reference], bodies)
-        # a relation that holds every pair of its source uses the whole list; a one-sided one selects its
-        # pairs (oriented); a two-sided one that holds part of them sees the whole list with a mask
         self._selected, self._masked = {}, {}
-        for relation in self.relations:
-            table, dest = relation.links(bodies), relation.orientation(bodies)
-            if dest is not None:
-                self._selected[relation] = (table.to(self.device), dest.to(self.device))
-            elif not torch.equal(table, self.reference_links if relation.reference else self.links):
-                self._masked[relation] = table.to(self.device)
+        reference = [r for r in self.relations if r.reference]
+        self.reference_links = body_links(reference, bodies)
+        self._select(reference, self.reference_links)
+        self._find_reference_pairs()
+        current = [r for r in self.relations if not r.reference]
+        self.links = body_links(current, bodies)
+        self._select(current, self.links)
         everything = bool(self.links.all())
         self._search_links = None if everything else (self.state.body, self.links.to(self.device))
         self._searches = bool(self.links.any())  # a scene of total-Lagrangian solids alone searches nothing
+
+    def _select(self, relations, union) -> None:
+        """A relation that holds every pair of its source (`union`) uses the whole list; a one-sided one
+        selects its pairs (oriented); a two-sided one that holds part of them sees the list with a mask."""
+        bodies = self.scene.bodies
+        for relation in relations:
+            table, dest = relation.links(bodies), relation.orientation(bodies)
+            if dest is not None:
+                self._selected[relation] = (table.to(self.device), dest.to(self.device))
+            elif not torch.equal(table, union):
+                self._masked[relation] = table.to(self.device)
 
     def _relation_views(self, relations, body, i, j) -> dict:
         """Each one-sided relation's pairs among (i, j) (positions and flips) and each masked relation's mask."""
@@ -199,7 +206,6 @@ class Solver:
         check_inputs(self.terms, self._provided)
         before = self.links
         self._relate()  # the new term may ask for other pairs
-        self._find_reference_pairs()
         if not torch.equal(before, self.links):
             self.neighbours.links = self._search_links
         self._built_for = -1  # select the relations' pairs again

@@ -9,3 +9,4 @@ rho0: 1000.0            # kg/m^3
 youngs_modulus: 1.0e+7  # E (Pa)
 poisson_ratio: 0.3975
 speed: 0.059            # each ring's speed toward the other, in units of c0 = sqrt(K / rho0)
+formulation: ul         # ul: updated-Lagrangian; tl: total-Lagrangian rings, kept apart by the effect contact

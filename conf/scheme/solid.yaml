@@ -7,3 +7,4 @@ stress_exponent: 4.0   # artificial stress: the exponent n of f_ij^n = (W(r) / W
 xsph_epsilon: 0.5      # effects=[xsph]: the smoothed drift velocity's epsilon (Monaghan 1989)
 smoothing_alpha: 0.05  # effects=[conservative_smoothing]: the fraction of the neighbours' mean velocity taken per step
 hourglass_alpha: 10.0  # total-Lagrangian bodies: the hourglass control's alpha (Ganzenmueller 2015)
+contact_stiffness: 1.0  # effect contact (rubber_rings with scene.formulation=tl): the penalty, in units of E*

@@ -53,6 +53,23 @@ def test_scene_formulation_tl_runs_the_plate_total_lagrangian(tmp_path):
         assert np.allclose(rho, 1000.0 / np.linalg.det(F), rtol=1e-5)  # float32
 
 
+def test_the_cantilever_reports_its_tip_deflection_against_euler_bernoulli(tmp_path):
+    """scene=cantilever (total-Lagrangian by default, a load per particle from a_ext): summary.json carries the
+    deflection beside the theories', tip.csv the history; it starts at rest, so it has no energy drift."""
+    out = tmp_path / "cantilever"
+    torchsph("scene=cantilever", "scheme=solid_plain", "scene.dx=0.005", "scene.periods=0.2", "output=minimal",
+             f"output.dir={out}", check=0)
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["formulations"] == {"plate": "tl", "clamp": "tl"} and summary["energy_drift"] is None, summary
+    results = summary["results"]
+    assert results["euler_bernoulli_m"] == pytest.approx(-1.62e-3, rel=0.01)  # at the tip column's x = L - dx/2
+    assert 0.2 < results["deflection_over_euler_bernoulli"] < 0.6, results  # a fifth of a period in: 0.37
+    tip = np.loadtxt(out / "tip.csv", delimiter=",", skiprows=1)
+    assert tip[0, 1] == 0.0 and tip[-1, 1] == pytest.approx(results["tip_deflection_m"], rel=1e-6)
+    with h5py.File(out / "trajectory.h5", "r") as f:
+        assert f["external_acceleration"].shape == (summary["particles"], 2)
+
+
 def test_a_fluid_scheme_on_the_plate_names_scheme_solid(tmp_path):
     proc = torchsph("scene=oscillating_plate", "scene.dx=0.005", "t_end=0.01", f"output.dir={tmp_path / 'bad'}")
     assert proc.returncode == 2 and "scheme=solid" in proc.stderr, proc.stderr

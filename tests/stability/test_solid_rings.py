@@ -8,7 +8,14 @@ without it (solid_plain) the rings interpenetrate to 0.06 dx, particles tear off
 the left ring still moves into the other (+0.76 m/s). Conservative smoothing instead (solid_plain with
 effects=[conservative_smoothing], alpha = 0.05 per step) also keeps them whole: 0.84 dx apart at the
 closest, 1.29 dx to the loosest neighbour; it damps the collision more, and at 9 ms the left ring is still
-slowing (+1.2 m/s) rather than rebounding."""
+slowing (+1.2 m/s) rather than rebounding. Total-Lagrangian rings (scene.formulation=tl, solid_plain: the
+hourglass control, no artificial stress) hold together by their reference neighbours (the loosest
+particle 1.010 dx from its nearest) and the penalty contact (terms.contact) keeps them 0.74 dx apart at the
+closest; they rebound nearly elastically, the left ring at -6.0 m/s (it came in at +7.5). Without the
+contact they pass through each other (0.05 dx at the closest sample) and the left ring keeps going
+untouched (+7.52 m/s)."""
+import dataclasses
+
 import torch
 
 from torchsph.scenes import make_scene
@@ -17,8 +24,11 @@ from torchsph.solver import Solver
 DX = 0.002
 
 
-def _collide(scheme, effects=()):
-    solver = Solver(make_scene("rubber_rings", dx=DX), scheme=scheme, physics={"solid_alpha": 0.1}, effects=effects)
+def _collide(scheme, effects=(), formulation="ul", contact=True):
+    scene = make_scene("rubber_rings", dx=DX, formulation=formulation)
+    if not contact:
+        scene = dataclasses.replace(scene, effects=tuple(e for e in scene.effects if e != "contact"))
+    solver = Solver(scene, scheme=scheme, physics={"solid_alpha": 0.1}, effects=effects)
     closest, loosest = [], []
     for k in range(1, 19):
         state = solver.run(9e-3 * k / 18)
@@ -44,3 +54,13 @@ def test_without_it_they_interpenetrate_and_tear():
 def test_with_conservative_smoothing_they_stay_whole():
     closest, loosest, _ = _collide("solid_plain", ("conservative_smoothing",))
     assert closest > 0.5 and loosest < 1.6, (closest, loosest)
+
+
+def test_total_lagrangian_rings_with_contact_rebound_whole():
+    closest, loosest, v_left = _collide("solid_plain", formulation="tl")
+    assert 0.6 < closest < 0.9 and loosest < 1.03 and -6.5 < v_left < -5.5, (closest, loosest, v_left)
+
+
+def test_total_lagrangian_rings_without_contact_pass_through_each_other():
+    closest, loosest, v_left = _collide("solid_plain", formulation="tl", contact=False)
+    assert closest < 0.2 and v_left > 5.0, (closest, loosest, v_left)

@@ -146,7 +146,7 @@ def test_part3_physics(study):
 
 def _rerun(out, *flags):
     proc = subprocess.run([sys.executable, str(SCRIPT), "--quick", "--out", str(out), *flags], check=False,
-                          capture_output=True, text=True, timeout=300)
+                          capture_output=True, text=True, timeout=480)
     assert proc.returncode == 0, proc.stderr[-3000:]
     return (out / "results.md").read_text(), json.loads((out / "results.json").read_text())
 
@@ -182,12 +182,16 @@ def test_part4_solids_alone_keeps_parts_1_to_3(study, tmp_path):
     assert new.startswith(md.rstrip("\n")) and "## Part 4: solids" in new and merged["part3"] == res["part3"]
     assert (tmp_path / "solids_error_vs_time.png").read_bytes()[:8] == PNG_MAGIC
     rows = {(r["test"], r["variant"]): r for r in merged["part4"]["rows"]}
-    assert len(rows) == 18 and all(r["wall_s"] > 0 and r["failed"] is None for r in rows.values()), rows
+    assert len(rows) == 24 and all(r["wall_s"] > 0 and r["failed"] is None for r in rows.values()), rows
     assert rows["plate", "kgc, wendland h=dx"]["error"] < rows["plate", "sph, wendland h=1.5dx"]["error"]
+    # total-Lagrangian: the amplitude leaves the period alone; the cantilever nearer Euler-Bernoulli than UL
+    assert abs(rows["plate", "V_f 0.01, tl, wendland h=dx"]["value"] - rows["plate", "tl, wendland h=dx"]["value"]) < 0.01
+    assert rows["cantilever", "tl, wendland h=1.5dx"]["error"] < rows["cantilever", "ul, kgc, wendland h=dx"]["error"]
     assert rows["taylor", "sph, alpha 1"]["value"] > rows["taylor", "sph, alpha 0.2"]["value"] > 0
     assert all(r["growth"] >= 1 for (test, _), r in rows.items() if test == "tension")
     # part 4 with no resolutions: each test's rows are kept from the run before, and results.md says so
-    again, kept = _rerun(tmp_path, "--no-part1", "--no-runs", "--no-schemes", "--plate", "", "--taylor", "", "--tension", "")
+    again, kept = _rerun(tmp_path, "--no-part1", "--no-runs", "--no-schemes", "--plate", "", "--cantilever", "",
+                         "--taylor", "", "--tension", "")
     assert kept["part4"]["rows"] == merged["part4"]["rows"]
-    assert sorted(kept["part4"]["meta"]["kept"]) == ["plate", "taylor", "tension"]
+    assert sorted(kept["part4"]["meta"]["kept"]) == ["cantilever", "plate", "taylor", "tension"]
     assert "The taylor rows are kept from the run of" in again and "| kgc, wendland h=dx |" in again

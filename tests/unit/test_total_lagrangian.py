@@ -148,7 +148,7 @@ def test_updated_and_total_lagrangian_plates_run_in_one_scene_as_they_run_alone(
         out = []
         for index, b in enumerate(scene.bodies):
             mask = scene.body == index
-            out.append((mask, dataclasses.replace(b, name=b.name + suffix)))
+            out.append((mask, dataclasses.replace(b, name=b.name + suffix, bonds=tuple(n + suffix for n in b.bonds))))
         return out
     parts = [(ul.fields["x"][m], b) for m, b in bodies(ul, "_ul")] + \
             [(tl.fields["x"][m] + shift, b) for m, b in bodies(tl, "_tl")]
@@ -187,3 +187,57 @@ def test_total_lagrangian_bodies_refuse_what_they_do_not_carry():
         Solver(scene, scheme="solid_plain", effects=("plasticity",))
     with pytest.raises(ValueError, match="hyperelastic must be one of"):
         ElasticSolid(1000.0, youngs_modulus=1e6, poisson_ratio=0.3, hyperelastic="mooney")
+
+
+def test_contact_acts_between_pieces_and_is_the_gradient_of_its_potential():
+    """Total-Lagrangian rings: the reference pairs stay inside each ring and the search keeps only pairs
+    of the two rings; two particles closer than dx repel with kappa E* (1 - r/dx) dx^(d-1), minus the
+    gradient of kappa E* dx^d (1 - r/dx)^2 / 2. A plate and the clamp it bonds with are one piece:
+    the contact effect builds nothing there."""
+    from torchsph.terms.contact import PenaltyContact
+
+    solver = Solver(make_scene("rubber_rings", dx=0.004, formulation="tl"), scheme="solid_plain")
+    body = solver.state.body
+    ref = solver._reference[0]
+    assert bool((body[ref.i] == body[ref.j]).all())
+    assert solver.links.tolist() == [[False, True], [True, False]]
+    contact = next(t for t in solver.terms if isinstance(t, PenaltyContact))
+    x = solver.state["x"].clone()
+    left, right = torch.nonzero(body == 0).flatten(), torch.nonzero(body == 1).flatten()
+    a = left[x[left, 0].argmax()]
+    b = right[(x[right] - x[a]).square().sum(-1).argmin()]
+    ends = torch.stack([a, b])
+    x = x.clone()
+    x[b] = x[a] + torch.tensor([0.7 * 0.004, 0.1 * 0.004], dtype=x.dtype)  # 0.71 dx apart
+    x = x.requires_grad_(True)
+    state = solver.state.replace(fields={"x": x})
+    out = solver.evaluate(state)
+    r = (x[a] - x[b]).norm()
+    E = 1e7 / 2  # E* of two rubber particles
+    potential = 1.0 * E * 0.004 ** 2 * (1 - r / 0.004) ** 2 / 2
+    (grad,) = torch.autograd.grad(potential, x)
+    force = out["dv"].detach() * solver.state["m"].unsqueeze(-1)
+    without = Solver(dataclasses.replace(make_scene("rubber_rings", dx=0.004, formulation="tl"), effects=("solid_mechanics",)),
+                     scheme="solid_plain").evaluate(state.replace(fields={"x": x.detach()}))["dv"]
+    contact_force = force - without * solver.state["m"].unsqueeze(-1)
+    assert torch.allclose(contact_force[ends], -grad[ends], rtol=1e-10, atol=0)
+    assert float(contact_force.abs().sum()) == pytest.approx(float(contact_force[ends].abs().sum()), rel=1e-12)
+    assert contact.time_step_limit(solver.state)["contact"] > 0
+    plate = Solver(make_scene("oscillating_plate", **SMALL), scheme="solid_plain", effects=("contact",))
+    assert "penalty_contact" not in [t.name for t in plate.terms] and not plate._searches
+
+
+def test_without_viscosity_and_hourglass_control_the_plate_keeps_its_energy():
+    """The oscillating plate at H/dx = 4 (V_f = 0.001, h = dx), no viscosity, alpha = 0: the kinetic plus
+    stored energy over half a period, at three times, stays within 5.7e-6 of its start (measured; the
+    leapfrog's error on a force that is the exact gradient of the stored energy)."""
+    scene = make_scene("oscillating_plate", dx=0.005, formulation="tl")
+    solver = Solver(scene, scheme="solid_plain", h_over_dx=1.0, physics={"solid_alpha": 0.0, "hourglass_alpha": 0.0})
+    e0 = float(solver.initial_totals["total"])
+    drifts = []
+    for t in (0.02, 0.06, 0.127):
+        solver.run(t)
+        totals = solver.totals()
+        drifts.append(float(totals["total"]) / e0 - 1)
+        assert float(totals["elastic"]) > 0.01 * e0
+    assert max(abs(d) for d in drifts) < 1.5 * 5.7e-6, drifts

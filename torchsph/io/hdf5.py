@@ -44,7 +44,7 @@ class TrajectoryWriter:
         one frame per chunk.
     attrs: file attributes (strings, numbers, arrays; a dict is stored as a JSON string).
     particle_type_names: code -> name, stored as the JSON file attribute `particle_type_names`.
-    static: more per-particle constants, name -> ((N,) array, units), written once (attribute
+    static: more per-particle constants, name -> ((N, ...) array, units), written once (attribute
         `static` = 1 on the dataset).
     dtype: the dtype of every field dataset (`time` is always float64).
     """
@@ -70,8 +70,8 @@ class TrajectoryWriter:
             values = _to_numpy(values)
             if name in _RESERVED_FIELDS or name in fields:
                 raise ValueError(f"static name {name!r} is reserved or a field")
-            if values.shape != (n,):
-                raise ValueError(f"static {name!r} must have shape ({n},), got {values.shape}")
+            if values.shape[:1] != (n,):
+                raise ValueError(f"static {name!r} must have shape ({n}, ...), got {values.shape}")
             self._static[name] = values
             units[name] = str(unit)
         for name, (shape, unit) in fields.items():

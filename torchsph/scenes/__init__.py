@@ -5,7 +5,7 @@ from .fluids import dam_break, dam_break_2d, dam_break_3d, dam_break_wall_pressu
 from .droplet import droplet
 from .gas import sod_shock_tube
 from .heat import heat_slabs, heat_slabs_2d, heat_square, heated_slab, heated_tank
-from .solids import bar_impact, bar_impact_2d, bar_tension, oscillating_plate, rubber_rings
+from .solids import bar_impact, bar_impact_2d, bar_tension, cantilever, oscillating_plate, rubber_rings
 from .taylor_bar import taylor_bar
 
 SCENES = {"hydrostatic_tank": hydrostatic_tank, "dam_break_2d": dam_break_2d, "dam_break_3d": dam_break_3d,
@@ -13,7 +13,7 @@ SCENES = {"hydrostatic_tank": hydrostatic_tank, "dam_break_2d": dam_break_2d, "d
           "couette": couette, "lid_driven_cavity": lid_driven_cavity,
           "sod_shock_tube": sod_shock_tube, "jet_impact": jet_impact, "droplet": droplet,
           "heat_slabs": heat_slabs, "heat_slabs_2d": heat_slabs_2d, "heat_square": heat_square,
-          "heated_slab": heated_slab, "heated_tank": heated_tank, "oscillating_plate": oscillating_plate,
+          "heated_slab": heated_slab, "heated_tank": heated_tank, "oscillating_plate": oscillating_plate, "cantilever": cantilever,
           "bar_impact": bar_impact, "bar_impact_2d": bar_impact_2d, "bar_tension": bar_tension,
           "rubber_rings": rubber_rings, "taylor_bar": taylor_bar}
 
@@ -26,4 +26,4 @@ def make_scene(name: str, **params) -> Scene:
 
 __all__ = ["Scene", "SCENES", "make_scene", "hydrostatic_tank", "dam_break", "dam_break_2d", "dam_break_3d", "taylor_green", "poiseuille",
            "couette", "lid_driven_cavity",
-           "sod_shock_tube", "droplet", "heat_slabs", "heat_slabs_2d", "heat_square", "heated_slab", "heated_tank", "oscillating_plate", "bar_impact", "bar_impact_2d", "bar_tension", "rubber_rings", "taylor_bar"]
+           "sod_shock_tube", "droplet", "heat_slabs", "heat_slabs_2d", "heat_square", "heated_slab", "heated_tank", "oscillating_plate", "cantilever", "bar_impact", "bar_impact_2d", "bar_tension", "rubber_rings", "taylor_bar"]

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import torch
 
-from ..analytic import cantilever_mode, plate_period
+from ..analytic import cantilever_deflection, cantilever_mode, plate_period
 from ..bodies import FORMULATIONS, Body, assemble
 from ..hooks import Hook
 from ..materials import ElasticPlasticSolid, ElasticSolid, named, names
@@ -112,7 +112,7 @@ def oscillating_plate(dx: float = 0.002, length: float = 0.2, thickness: float =
     _check_formulation("oscillating_plate", formulation)
     material = ElasticSolid(rho0, youngs_modulus=youngs_modulus, poisson_ratio=poisson_ratio, name="plate")
     plate = Body("plate", "solid", material, moves=True, formulation=formulation)
-    clamp = Body("clamp", "solid", material, fixed=("v",), moves=False, formulation=formulation)
+    clamp = Body("clamp", "solid", material, fixed=("v",), moves=False, formulation=formulation, bonds=("plate",))
     half = 0.5 * thickness
     x, body, bodies = assemble([(lattice([0.0, -half], [length, half], dx, dtype, device), plate),
                                 (lattice([-clamp_layers * dx, -half], [0.0, half], dx, dtype, device), clamp)])
@@ -131,6 +131,86 @@ def oscillating_plate(dx: float = 0.002, length: float = 0.2, thickness: float =
         scales={"L": length, "T": period, "U": tip_speed * material.c0},
         t_end=t_end if t_end is not None else periods * period,
         unsuited=FLUIDS_ONLY, hooks=(TipDeflection,), snapshot=("p", ("solid",)),
+    )
+
+
+class StaticTip(Hook):
+    """Dynamic relaxation to the static state under a load: every step the velocities are damped by
+    exp(-c dt), c = 2 omega_1 (critical for the first bending mode, omega_1 = 2 pi / T), which leaves the
+    static solution as it is; the tip's deflection (the mean of the loaded column) is recorded every step,
+    written as tip.csv, and reported against Euler-Bernoulli's and Timoshenko's deflections."""
+
+    def __init__(self, scene: Scene):
+        self.loaded = torch.nonzero((scene.fields["a_ext"] != 0).any(-1)).flatten()
+        self.y0 = float(scene.fields["x"][self.loaded, 1].mean())
+        self.rate = 2.0 * (2.0 * math.pi / scene.scales["T"])
+        self.theory, self.timoshenko = scene.scales["deflection"], scene.scales["deflection_timoshenko"]
+        self.times: list[float] = [0.0]
+        self._deflections: list[torch.Tensor] = [torch.zeros((), dtype=torch.float64)]
+
+    def on_step(self, state: State, dt: float) -> State:
+        self.times.append(state.time)
+        self._deflections.append(state["x"][self.loaded, 1].detach().mean() - self.y0)
+        return state.replace(fields={"v": state["v"] * math.exp(-self.rate * dt)})
+
+    @property
+    def deflection(self) -> float:
+        return float(self._deflections[-1])
+
+    def summary(self) -> dict:
+        return {"tip_deflection_m": self.deflection, "euler_bernoulli_m": self.theory,
+                "deflection_over_euler_bernoulli": self.deflection / self.theory,
+                "deflection_over_timoshenko": self.deflection / self.timoshenko}
+
+    def finish(self, out_dir: Path, plots: bool) -> None:
+        import numpy as np
+
+        values = torch.stack([d.to("cpu", torch.float64) for d in self._deflections]).numpy()
+        np.savetxt(out_dir / "tip.csv", np.column_stack([self.times, values]), delimiter=",",
+                   header="time_s,tip_deflection_m", comments="")
+
+
+def cantilever(dx: float = 0.002, length: float = 0.2, thickness: float = 0.02, rho0: float = 1000.0,
+               youngs_modulus: float = 2.0e6, poisson_ratio: float = 0.3975, load: float = 1.0,
+               clamp_layers: int = 4, periods: float = 2.0, t_end: float | None = None, formulation: str = "tl",
+               dtype=torch.float64, device=None) -> Scene:
+    """The oscillating plate's plate (2-D, plane strain, L = 0.2 m, H = 0.02 m, clamped at x = 0 by
+    `clamp_layers` columns) under a static tip load of `load` P (N per metre of depth) spread over its
+    tip column (the effect external_force, a_ext = P / (n m)), relaxed to rest by critical damping of its
+    first mode (StaticTip) over `periods` of it. Euler-Bernoulli gives delta = P a^3 / (3 E' I) at the
+    load's position a (analytic.cantilever_deflection: 1.6 mm, 0.8 % of L, for the defaults); shear adds
+    Timoshenko's 1.0 %. formulation: "tl" (total-Lagrangian, the default) or "ul"."""
+    if dx <= 0:
+        raise ValueError(f"scene cantilever: particle spacing dx must be positive, got {dx}")
+    if thickness < 2 * dx:
+        raise ValueError(f"scene cantilever: the plate is {thickness:g} m thick, less than two particles of "
+                         f"dx = {dx:g} m; choose dx <= {thickness / 2:g}")
+    _check_formulation("cantilever", formulation)
+    material = ElasticSolid(rho0, youngs_modulus=youngs_modulus, poisson_ratio=poisson_ratio, name="plate")
+    plate = Body("plate", "solid", material, moves=True, formulation=formulation)
+    clamp = Body("clamp", "solid", material, fixed=("v",), moves=False, formulation=formulation, bonds=("plate",))
+    half = 0.5 * thickness
+    x, body, bodies = assemble([(lattice([0.0, -half], [length, half], dx, dtype, device), plate),
+                                (lattice([-clamp_layers * dx, -half], [0.0, half], dx, dtype, device), clamp)])
+    n = x.shape[0]
+    rho = torch.full((n,), rho0, dtype=dtype, device=x.device)
+    m = rho * dx ** 2
+    tip = (body == 0) & (x[:, 0] >= x[body == 0, 0].max() - 1e-9 * dx)
+    a_ext = torch.zeros_like(x)
+    a_ext[:, 1] = torch.where(tip, -load / (int(tip.sum()) * m), 0.0)
+    at = float(x[tip, 0].max())
+    period = plate_period(length, thickness, rho0, youngs_modulus, poisson_ratio)
+    deflection = -cantilever_deflection(load, at, thickness, youngs_modulus, poisson_ratio)
+    reach = length + 2 * clamp_layers * dx
+    return Scene(
+        name="cantilever", dx=dx, fields={"x": x, "v": torch.zeros_like(x), "rho": rho, "m": m, "a_ext": a_ext},
+        body=body, bodies=bodies, box_lo=[-reach, -reach], box_hi=[reach, reach], periodic=[False, False],
+        effects=("solid_mechanics", "external_force"), physics={"g": [0.0, 0.0]},
+        scales={"L": length, "T": period, "U": abs(deflection) / period, "deflection": deflection,
+                "deflection_timoshenko": -cantilever_deflection(load, at, thickness, youngs_modulus, poisson_ratio,
+                                                                shear=True)},
+        t_end=t_end if t_end is not None else periods * period,
+        unsuited=FLUIDS_ONLY, hooks=(StaticTip,), snapshot=("p", ("solid",)),
     )
 
 
@@ -354,7 +434,8 @@ def bar_tension(dx: float = 0.001, length: float = 0.1, rho0: float = 7850.0, yo
 
 def rubber_rings(dx: float = 0.001, inner_radius: float = 0.03, outer_radius: float = 0.04, gap: float = 0.002,
                  rho0: float = 1000.0, youngs_modulus: float = 1.0e7, poisson_ratio: float = 0.3975,
-                 speed: float = 0.059, t_end: float | None = None, dtype=torch.float64, device=None) -> Scene:
+                 speed: float = 0.059, t_end: float | None = None, formulation: str = "ul", dtype=torch.float64,
+                 device=None) -> Scene:
     """Two elastic rings (2-D, plane strain) driven into each other (Gray, Monaghan & Swift 2001, section
     4.3; Swegle et al. 1995): inner radius 0.03 m, outer 0.04 m, E = 1e7 Pa, nu = 0.3975, each moving at
     `speed` c0 (c0 = sqrt(K / rho0)) toward the other from `gap` apart. With the artificial stress
@@ -362,17 +443,21 @@ def rubber_rings(dx: float = 0.001, inner_radius: float = 0.03, outer_radius: fl
     viscosity (scheme.solid_alpha=0.1) the tensile instability lets them interpenetrate and tear
     (tests/stability/test_solid_rings.py). The rings are cut from a lattice (r_i <= r < r_o); the density
     is 1000 kg/m^3 (Gray et al. use 1: the motion is the same in units of the sound speed). By default the
-    run lasts 9 ms, through the collision and the rebound."""
+    run lasts 9 ms, through the collision and the rebound. formulation="tl" makes both rings
+    total-Lagrangian (terms.total_lagrangian): each ring then holds together by its reference neighbours,
+    and the effect `contact` (terms.contact) keeps the two apart."""
     if dx <= 0:
         raise ValueError(f"scene rubber_rings: particle spacing dx must be positive, got {dx}")
     if not 0 < inner_radius < outer_radius:
         raise ValueError(f"scene rubber_rings: need 0 < inner_radius < outer_radius, got {inner_radius}, {outer_radius}")
+    _check_formulation("rubber_rings", formulation)
     material = ElasticSolid(rho0, youngs_modulus=youngs_modulus, poisson_ratio=poisson_ratio, name="rubber")
     square = lattice([-outer_radius, -outer_radius], [outer_radius, outer_radius], dx, dtype, device)
     r2 = square.square().sum(-1)
     ring = square[(r2 >= inner_radius ** 2) & (r2 < outer_radius ** 2)]
     shift = torch.tensor([outer_radius + 0.5 * gap, 0.0], dtype=dtype, device=ring.device)
-    left, right = Body("left", "solid", material, moves=True), Body("right", "solid", material, moves=True)
+    left = Body("left", "solid", material, moves=True, formulation=formulation)
+    right = Body("right", "solid", material, moves=True, formulation=formulation)
     x, body, bodies = assemble([(ring - shift, left), (ring + shift, right)])
     v = torch.zeros_like(x)
     v[:, 0] = torch.where(body == 0, speed * material.c0, -speed * material.c0)
@@ -381,7 +466,7 @@ def rubber_rings(dx: float = 0.001, inner_radius: float = 0.03, outer_radius: fl
     return Scene(
         name="rubber_rings", dx=dx, fields={"x": x, "v": v, "rho": rho, "m": rho * dx ** 2},
         body=body, bodies=bodies, box_lo=[-reach, -reach], box_hi=[reach, reach], periodic=[False, False],
-        effects=("solid_mechanics",), physics={"g": [0.0, 0.0]},
+        effects=("solid_mechanics", "contact"), physics={"g": [0.0, 0.0]},
         scales={"L": outer_radius, "T": outer_radius / material.c0, "U": speed * material.c0},
         t_end=t_end if t_end is not None else 9.0e-3, unsuited=FLUIDS_ONLY, snapshot=("p", ("solid",)),
     )

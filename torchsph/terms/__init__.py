@@ -1,5 +1,6 @@
 """Physics terms, one file per family. See `base` for what a term is."""
 from .base import ConstraintTerm, RateTerm, SetTerm, Term
+from .contact import PenaltyContact
 from .conduction import HeatConduction, HeatFluxWall, IsothermalWall
 from .continuity import Continuity
 from .corrections import GradientCorrection
@@ -13,7 +14,7 @@ from .splash import SplashTensionRelease
 from .total_lagrangian import DeformationGradient, HourglassControl, HyperelasticStress, PiolaForce, ReferenceViscosity
 from .surface_tension import ColourGradient, InterfaceCurvature, SurfaceTensionForce, surface_tension_terms
 from .transport import ArtificialStress, SummationDensity, TransportVelocity
-from .momentum import EquationOfState, Gravity, PressureForce
+from .momentum import EquationOfState, ExternalForce, Gravity, PressureForce
 from .riemann import FirstOrder, Muscl, NumberVolume, PrimitiveGradients, RiemannFlux, RiemannWall
 from .viscosity import ArtificialViscosity, LaminarViscosity
 from .walls import WallGhostVelocity, WallPressure
@@ -24,4 +25,5 @@ __all__ = ["Term", "SetTerm", "RateTerm", "ConstraintTerm", "HeatConduction", "H
            "ColourGradient", "InterfaceCurvature", "SurfaceTensionForce", "surface_tension_terms",
            "RiemannFlux", "RiemannWall", "HookeStressRate", "JohnsonCookReturn", "RadialReturn", "SolidPressure", "StressForce", "SwegleCriterion", "XSPH", "ConservativeSmoothing", "DeviatoricWork",
            "TensileArtificialStress", "VelocityGradient", "ArtificialStress", "SummationDensity", "TransportVelocity",
-           "DeformationGradient", "HourglassControl", "HyperelasticStress", "PiolaForce", "ReferenceViscosity"]
+           "DeformationGradient", "HourglassControl", "HyperelasticStress", "PiolaForce", "ReferenceViscosity",
+           "PenaltyContact", "ExternalForce"]

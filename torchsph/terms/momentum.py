@@ -5,6 +5,7 @@ from typing import Sequence
 
 import torch
 
+from ..bodies import Relation
 from ..corrections import coefficient_fields, from_fields
 from ..operators import PairCache, PairRate
 from ..state import State
@@ -55,6 +56,20 @@ class PressureForce(RateTerm):
             return {"dv": PairRate(-m_j.unsqueeze(-1) * coef * g_i, -m_i.unsqueeze(-1) * coef * g_j)}
         f = coef * pc["gradW"]
         return {"dv": PairRate(-m_j.unsqueeze(-1) * f, m_i.unsqueeze(-1) * f)}
+
+
+class ExternalForce(RateTerm):
+    """dv_i/dt += a_ext_i: a load the scene gives per particle as an acceleration (review eq. 13b's body
+    force, here of each particle: a cantilever's tip load P / (n m) on its tip column)."""
+
+    name = "external_force"
+    reads = ("a_ext",)
+    writes = ("dv",)
+    uses_pairs = False
+    relation = Relation(dest=("solid",), src=())
+
+    def __call__(self, state: State, pc: PairCache | None):
+        return {"dv": torch.where(state.destinations(self.relation).unsqueeze(-1), state["a_ext"], 0.0)}
 
 
 class Gravity(RateTerm):

@@ -26,8 +26,8 @@ from ..operators import PairCache, PairRate, dot, scatter, small_adjugate
 from ..state import State
 from .base import RateTerm, SetTerm
 
-# a total-Lagrangian solid with its reference neighbours in total-Lagrangian solids
-TL_RELATION = Relation(dest=("solid",), src=("solid",), formulation="tl", reference=True)
+# a total-Lagrangian solid with its reference neighbours in its own piece (the body and those it bonds with)
+TL_RELATION = Relation(dest=("solid",), src=("solid",), formulation="tl", reference=True, pieces="within")
 
 register(Field("F", "tensor", "1", "deformation_gradient", role="auxiliary"))
 register(Field("P", "tensor", "Pa", "first_piola_kirchhoff_stress", role="auxiliary"))
