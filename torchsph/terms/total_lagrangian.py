@@ -42,7 +42,8 @@ def reference_gradients(state: State, pc: PairCache) -> tuple[Tensor, Tensor, Te
     """(V0, g_i, g_j): the reference volumes V0 = m / rho0 (N,) and the corrected reference kernel
     gradients of each pair seen from each end (P, d), g_i = L0_i grad0 W_ij and g_j = -L0_j grad0 W_ij,
     L0_i = [sum_j V0_j (X_j - X_i) (x) grad0 W_ij]^-1 (Bonet & Lok 1999; review eq. 15). They depend on
-    the reference configuration only, so the reference pair cache computes them once for the run."""
+    the reference configuration only, so the reference pair cache computes them once for the run; the
+    reference configuration is data (V0 is taken detached: a gradient with respect to m does not see it)."""
     def build():
         volume = state["m"].detach() / torch.where(state.destinations(TL_RELATION), state.constant("rho0"), 1.0)
         g_i, g_j = make_operator("kgc", volume, pc).pair_gradW()
