@@ -25,7 +25,8 @@ def _deflection_ratio(dx: float, formulation: str = "tl", **physics) -> tuple[fl
 def test_the_tip_deflection_against_euler_bernoulli():
     """H/dx = 5: measured 1.0405 of Euler-Bernoulli (1.0300 of Timoshenko, whose shear adds 1.0 %); at
     H/dx = 10 1.0264 (1.0162), within 3 % (about 4 minutes: scripts/solid_study.py --cantilever 10). The
-    updated-Lagrangian plate at h = dx and H/dx = 5 is 1.136: its period there is 8 % long as well."""
+    updated-Lagrangian plate at h = dx and H/dx = 5 is 1.141 (scripts/solid_study.py; 1.0170 at H/dx = 10, where it converges faster): its period there is 8 % long
+    as well."""
     euler_bernoulli, timoshenko = _deflection_ratio(0.004)
     assert abs(euler_bernoulli - 1.0405) < 0.5 * 0.0405, euler_bernoulli
     assert abs(timoshenko - 1.0300) < 0.5 * 0.0300, timoshenko
