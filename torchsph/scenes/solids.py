@@ -28,6 +28,25 @@ def _check_formulation(scene: str, formulation: str) -> None:
                          f"total-Lagrangian SPH), got {formulation!r}")
 
 
+def _clamped_plate(scene: str, dx, length, thickness, rho0, youngs_modulus, poisson_ratio, clamp_layers, formulation,
+                   dtype, device):
+    """(x, body, bodies, material) of a plate (plane strain) from x = 0 to `length`, `thickness` thick, and
+    its clamp: `clamp_layers` columns at x < 0 that hold v = 0 and are bonded to the plate as one piece."""
+    if dx <= 0:
+        raise ValueError(f"scene {scene}: particle spacing dx must be positive, got {dx}")
+    if thickness < 2 * dx:
+        raise ValueError(f"scene {scene}: the plate is {thickness:g} m thick, less than two particles "
+                         f"of dx = {dx:g} m; choose dx <= {thickness / 2:g}")
+    _check_formulation(scene, formulation)
+    material = ElasticSolid(rho0, youngs_modulus=youngs_modulus, poisson_ratio=poisson_ratio, name="plate")
+    plate = Body("plate", "solid", material, moves=True, formulation=formulation)
+    clamp = Body("clamp", "solid", material, fixed=("v",), moves=False, formulation=formulation, bonds=("plate",))
+    half = 0.5 * thickness
+    x, body, bodies = assemble([(lattice([0.0, -half], [length, half], dx, dtype, device), plate),
+                                (lattice([-clamp_layers * dx, -half], [0.0, half], dx, dtype, device), clamp)])
+    return x, body, bodies, material
+
+
 class TipDeflection(Hook):
     """The tip's deflection every step (the particle nearest the free end's mid-line), written at the
     end as tip.csv and drawn as tip.png beside the thin-plate period; `period()` measures the period
@@ -104,18 +123,8 @@ def oscillating_plate(dx: float = 0.002, length: float = 0.2, thickness: float =
     defaults); by default the run lasts `periods` of it. The tip's deflection is written as tip.csv.
     formulation: "ul" (updated-Lagrangian, terms.solids) or "tl" (total-Lagrangian, terms.total_lagrangian)
     for the plate and its clamp."""
-    if dx <= 0:
-        raise ValueError(f"scene oscillating_plate: particle spacing dx must be positive, got {dx}")
-    if thickness < 2 * dx:
-        raise ValueError(f"scene oscillating_plate: the plate is {thickness:g} m thick, less than two particles "
-                         f"of dx = {dx:g} m; choose dx <= {thickness / 2:g}")
-    _check_formulation("oscillating_plate", formulation)
-    material = ElasticSolid(rho0, youngs_modulus=youngs_modulus, poisson_ratio=poisson_ratio, name="plate")
-    plate = Body("plate", "solid", material, moves=True, formulation=formulation)
-    clamp = Body("clamp", "solid", material, fixed=("v",), moves=False, formulation=formulation, bonds=("plate",))
-    half = 0.5 * thickness
-    x, body, bodies = assemble([(lattice([0.0, -half], [length, half], dx, dtype, device), plate),
-                                (lattice([-clamp_layers * dx, -half], [0.0, half], dx, dtype, device), clamp)])
+    x, body, bodies, material = _clamped_plate("oscillating_plate", dx, length, thickness, rho0, youngs_modulus,
+                                               poisson_ratio, clamp_layers, formulation, dtype, device)
     v = torch.zeros_like(x)
     shape = cantilever_mode(x[:, 0].clamp_min(0.0), length) / cantilever_mode(torch.tensor(length, dtype=dtype), length)
     v[:, 1] = torch.where(body == 0, tip_speed * material.c0 * shape, 0.0)
@@ -180,18 +189,8 @@ def cantilever(dx: float = 0.002, length: float = 0.2, thickness: float = 0.02, 
     first mode (StaticTip) over `periods` of it. Euler-Bernoulli gives delta = P a^3 / (3 E' I) at the
     load's position a (analytic.cantilever_deflection: 1.6 mm, 0.8 % of L, for the defaults); shear adds
     Timoshenko's 1.0 %. formulation: "tl" (total-Lagrangian, the default) or "ul"."""
-    if dx <= 0:
-        raise ValueError(f"scene cantilever: particle spacing dx must be positive, got {dx}")
-    if thickness < 2 * dx:
-        raise ValueError(f"scene cantilever: the plate is {thickness:g} m thick, less than two particles of "
-                         f"dx = {dx:g} m; choose dx <= {thickness / 2:g}")
-    _check_formulation("cantilever", formulation)
-    material = ElasticSolid(rho0, youngs_modulus=youngs_modulus, poisson_ratio=poisson_ratio, name="plate")
-    plate = Body("plate", "solid", material, moves=True, formulation=formulation)
-    clamp = Body("clamp", "solid", material, fixed=("v",), moves=False, formulation=formulation, bonds=("plate",))
-    half = 0.5 * thickness
-    x, body, bodies = assemble([(lattice([0.0, -half], [length, half], dx, dtype, device), plate),
-                                (lattice([-clamp_layers * dx, -half], [0.0, half], dx, dtype, device), clamp)])
+    x, body, bodies, _ = _clamped_plate("cantilever", dx, length, thickness, rho0, youngs_modulus, poisson_ratio,
+                                        clamp_layers, formulation, dtype, device)
     n = x.shape[0]
     rho = torch.full((n,), rho0, dtype=dtype, device=x.device)
     m = rho * dx ** 2
