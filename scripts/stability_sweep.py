@@ -57,6 +57,7 @@ DOCUMENTED = {
                           "solid_plain scene.formulation=tl kernel.h_over_dx=1.0": [
                               "scheme=solid_plain", "scene.formulation=tl", "kernel.h_over_dx=1.0"]},
     "cantilever": {"solid_plain": ["scheme=solid_plain"]},
+    "kalthoff_winkler": {"solid_plain": ["scheme=solid_plain"]},
     "bar_impact": {"solid": ["scheme=solid"]},
     "rubber_rings": {"solid": ["scheme=solid"], "solid_plain scene.formulation=tl": ["scheme=solid_plain",
                                                                                     "scene.formulation=tl"]},

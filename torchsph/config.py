@@ -59,10 +59,10 @@ SCHEME_NUMBERS = {"nu": (False, True), "gamma": (False, False), "background_pres
                   "shift_cfl": (False, False), "riemann_eta": (True, False), "sigma": (False, True),
                   "transport_pressure": (True, False), "rho0": (False, False), "c0": (True, False),
                   "solid_alpha": (True, True), "stress_epsilon": (False, True), "stress_exponent": (False, False), "xsph_epsilon": (False, True),
-                  "smoothing_alpha": (False, True), "hourglass_alpha": (False, True),
+                  "smoothing_alpha": (False, True), "hourglass_alpha": (True, True),
                   "contact_stiffness": (False, False)}
 # scheme coefficients whose null means the scene's own value (Scene.physics), else schemes.Physics's default
-SCENE_DEFAULTED = {"solid_alpha"}
+SCENE_DEFAULTED = {"solid_alpha", "hourglass_alpha"}
 # the kernel support over dx (support = factor * h_over_dx dx) that a run may use: fewer than about
 # 1.5 dx leaves a particle without neighbours, more than 12 dx costs hundreds of pairs per particle
 SUPPORT_OVER_DX = (1.5, 12.0)

@@ -6,7 +6,8 @@ trajectory, ParaView and checkpoint writers take names and units from here. A te
 field declares it with `register` (the solver refuses a step whose fields are not declared).
 
 Shapes: "scalar" (N,), "vector" (N, d), "tensor" (N, d, d), "matrix" (N, k, k) of a size of its own,
-"index" (N,) integers.
+"index" (N,) integers, "pair" (P,) one value per pair of the reference pair source (a fracturing solid's
+bonds, terms.fracture: carried by the state and the checkpoints, not by the trajectory).
 """
 from __future__ import annotations
 

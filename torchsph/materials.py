@@ -144,6 +144,8 @@ class ElasticSolid(Material):
     hyperelastic: the stored energy a total-Lagrangian body of this material takes
     (terms.total_lagrangian): "neo_hookean" (compressible, Bonet & Wood 2008 eq. 6.28) or
     "saint_venant_kirchhoff" (Hooke's law in the Green strain); both have Hooke's small-strain limit.
+    critical_stretch: the stretch at which a bond of a fracturing total-Lagrangian body breaks (effect
+    fracture, terms.fracture); 0: its bonds never break.
     """
 
     youngs_modulus: float = 0.0
@@ -152,9 +154,11 @@ class ElasticSolid(Material):
     gruneisen: float = 0.0
     volume_correction: float = 0.0
     hyperelastic: str = "neo_hookean"
+    critical_stretch: float = 0.0
 
     def __post_init__(self):
         super().__post_init__()
+        _positive(self.label, "critical_stretch", self.critical_stretch, allow_zero=True)
         _positive(self.label, "youngs_modulus", self.youngs_modulus)
         nu = self.poisson_ratio
         if not (isinstance(nu, (int, float)) and 0.0 <= float(nu) < 0.5):

@@ -110,8 +110,12 @@ class PairCache:
     (rho_i, rho_j); `cache.computed` lists what was evaluated (tests assert on it).
     """
 
-    def __init__(self, pairs: Pairs, state: State, kernel: Kernel, h: float, geometry: dict | None = None):
+    def __init__(self, pairs: Pairs, state: State, kernel: Kernel, h: float, geometry: dict | None = None,
+                 weight_field: str | None = None, index: Tensor | None = None):
         self.pairs, self.state, self.kernel, self.h = pairs, state, kernel, h
+        # a pair field (shape "pair", of the source this cache's pairs come from, at positions `index`)
+        # that weighs W and grad W: the intact bonds of a fracturing solid (terms.fracture), 1 or 0
+        self.weight_field, self._index = weight_field, index
         # what depends on the pair geometry alone (W, grad W, `fixed` quantities): a reference pair source
         # passes the same dict every step, so it is computed once for the run
         self._geometry: dict[str, object] = {} if geometry is None else geometry
@@ -141,7 +145,9 @@ class PairCache:
         if flip is not None:
             sign = torch.where(flip, -1.0, 1.0).to(rij.dtype).unsqueeze(-1)
             i, j, rij = torch.where(flip, j, i), torch.where(flip, i, j), sign * rij
-        return PairCache(Pairs(i, j, rij, p.r[index], p.n, reducers), self.state, self.kernel, self.h, geometry)
+        inner = index if self._index is None else self._index[index]
+        return PairCache(Pairs(i, j, rij, p.r[index], p.n, reducers), self.state, self.kernel, self.h, geometry,
+                         self.weight_field, inner if self.weight_field else None)
 
     def of(self, relation) -> "PairCache":
         """The cache of a relation's pairs among these (bodies.Relation), from the state's bodies; the
@@ -152,10 +158,21 @@ class PairCache:
                                       self.state.body, self.pairs.i, self.pairs.j)
         return self.subset(index, flip)
 
+    @property
+    def weight(self) -> Tensor | None:
+        """(P,) the weight field on these pairs (None: every pair counts fully)."""
+        if self.weight_field is None:
+            return None
+        w = self.state[self.weight_field]
+        return w if self._index is None else w[self._index]
+
+    def _weighted(self, values: Tensor) -> Tensor:
+        return values if self.weight_field is None else values * self.weight
+
     # name -> recipe; each recipe may ask the cache for what it depends on
     RECIPES: dict[str, Callable[["PairCache"], Tensor]] = {
-        "W": lambda c: c.kernel.w(c.pairs.r, c.h),
-        "dWdr": lambda c: c.kernel.dw_dr(c.pairs.r, c.h),
+        "W": lambda c: c._weighted(c.kernel.w(c.pairs.r, c.h)),
+        "dWdr": lambda c: c._weighted(c.kernel.dw_dr(c.pairs.r, c.h)),
         # F_ij = (dW/dr) / |r_ij|, so grad_i W_ij = F_ij r_ij; pairs never have r = 0 (no self pairs)
         "F": lambda c: c["dWdr"] / c.pairs.r.clamp_min(1e-30),
         "gradW": lambda c: c["F"].unsqueeze(-1) * c.pairs.rij,
@@ -176,8 +193,11 @@ class PairCache:
         return self._geometry[key]
 
     def refresh(self, state: State, changed) -> None:
-        """A set term replaced some fields: drop their stale gathers."""
+        """A set term replaced some fields: drop their stale gathers (and, when the weight changed, every
+        value of the pair geometry: the cache of a weighted source keeps its geometry one evaluation only)."""
         self.state = state
+        if self.weight_field in changed:
+            self._geometry.clear()
         for name in changed:
             self._gathered.pop(name, None)
             self._values.pop(f"{name}_ij", None)

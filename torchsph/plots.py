@@ -235,3 +235,25 @@ def taylor_profile_png(distance, radius, result: dict, path, measured=None) -> N
     ax.grid(alpha=0.3)
     ax.legend(fontsize="small", loc="center")  # the axis between the outlines is empty
     save_figure(fig, path)
+
+
+def damage_png(x0, damage, paths, tips, path) -> None:
+    """A fracturing plate's damage on its reference configuration, with each crack's fitted line from its
+    notch tip and the measured 70-degree direction beside it."""
+    x, d = _np(x0).astype(float), _np(damage).astype(float)
+    fig = new_figure(figsize=(5.0, 7.0))
+    ax = fig.subplots()
+    dots = ax.scatter(1e3 * x[:, 0], 1e3 * x[:, 1], c=d, s=2.0, cmap="magma_r", vmin=0.0, vmax=1.0)
+    fig.colorbar(dots, ax=ax, label="damage (1 - intact bonds / bonds at the start)")
+    for k, ((angle, length), tip) in enumerate(zip(paths, tips)):
+        side = math.copysign(1.0, tip[1])
+        for a, style, label in ((angle, "-", f"crack {k}: {angle:.1f} deg"), (70.0, "--", "measured 70 deg" if k == 0 else None)):
+            if math.isnan(a) or length <= 0:
+                continue
+            end = (tip[0] + length * math.cos(math.radians(a)), tip[1] + side * length * math.sin(math.radians(a)))
+            ax.plot([1e3 * tip[0], 1e3 * end[0]], [1e3 * tip[1], 1e3 * end[1]], style, color="C0", lw=1.2, label=label)
+    ax.set_aspect("equal")
+    ax.set_xlabel("X (mm)")
+    ax.set_ylabel("Y (mm)")
+    ax.legend(fontsize="small", loc="upper right")
+    save_figure(fig, path)

@@ -390,6 +390,12 @@ def _wrap_up(solver, files, progress, out_dir, wall0, step0, code, failure, quie
     return code
 
 
+
+def _driven(scene) -> bool:
+    """Whether a body of the scene moves at a velocity it holds fixed (kalthoff_winkler's struck edge)."""
+    return any(b.moves and "v" in b.fixed for b in scene.bodies)
+
+
 def summarise(solver: Solver, files: RunFiles, wall: float, steps: int, code: int, failure, out_dir: Path) -> dict:
     """What summary.json holds for a run that took `steps` steps in `wall` seconds and ended with `code`."""
     e0, e1 = solver.initial_totals, solver.totals()
@@ -398,6 +404,8 @@ def summarise(solver: Solver, files: RunFiles, wall: float, steps: int, code: in
     # from, nor a solid at rest whose strain energy is round-off (the cantilever, loaded from rest)
     energy_scale = max(abs(energy0), abs(float(e0["kinetic"])))
     energy_scale = energy_scale if energy_scale > 1e-6 * abs(float(e1["total"])) else 0.0
+    if _driven(solver.scene):  # a body moved at a prescribed velocity does work: the energy is not kept
+        energy_scale = 0.0
     state = solver.state
     return {
         "status": STATUS.get(code, "interrupted"),
@@ -410,6 +418,7 @@ def summarise(solver: Solver, files: RunFiles, wall: float, steps: int, code: in
         "mass_drift": (float(e1["mass"]) - mass0) / mass0 if mass0 > 0 else None,
         "heat_change": (float(e1["thermal"]) - float(e0["thermal"])) / float(e0["thermal"]) if "thermal" in e0 else None,
         "energy_drift": (float(e1["total"]) - energy0) / energy_scale if energy_scale > 0 else None,
+        "driven": _driven(solver.scene),
         "operator": solver.physics.operator, "fallback_particle_steps": int(solver.counters().get("fallback_particle_steps", 0)),
         "frames": files.trajectory.n_frames, "output_dir": str(out_dir),
         "files": sorted({p.name for p in out_dir.iterdir() if not p.name.startswith(".")} | {"summary.json"}),
@@ -427,6 +436,8 @@ def summary_text(s: dict) -> str:
         *([f"  mass drift    {s['mass_drift']:+.3g} (relative)"] if s["mass_drift"] is not None else []),
         *([f"  heat change   {100 * s['heat_change']:+.3g} % of the initial heat (conserved unless a body holds T fixed)"]
           if s.get("heat_change") is not None else []),
+        "  energy drift  - (a body driven at a prescribed velocity does work on the run)"
+        if s["energy_drift"] is None and s.get("driven") else
         "  energy drift  - (the run starts with no mechanical energy)" if s["energy_drift"] is None
         else f"  energy drift  {100 * s['energy_drift']:+.3g} % of the initial mechanical energy",
         *([f"  operator      {s['operator']}: {s['fallback_particle_steps']:,} particle-steps fell back to a "

@@ -27,8 +27,8 @@ from .terms import HeatConduction, HeatFluxWall, IsothermalWall, surface_tension
 from .terms import ArtificialStress, SplashTensionRelease, SummationDensity, TransportVelocity
 from .terms import (DeviatoricWork, HookeStressRate, JohnsonCookReturn, RadialReturn, SolidPressure, StressForce, SwegleCriterion, TensileArtificialStress,
                     VelocityGradient, XSPH, ConservativeSmoothing)
-from .terms import (DeformationGradient, ExternalForce, HourglassControl, HyperelasticStress, PenaltyContact, PiolaForce,
-                    ReferenceViscosity)
+from .terms import (BondFailure, CrackContact, DeformationGradient, ExternalForce, HourglassControl, HyperelasticStress,
+                    PenaltyContact, PiolaForce, ReferenceViscosity)
 from .terms.solids import SOLID_RELATION
 from .terms.stress_points import (ON_STRESS_POINTS, STRESS_POINTS, StressPointContinuity, StressPointForce,
                                   StressPointVelocity, VelocityPointDensity)
@@ -81,7 +81,8 @@ FLUID_CONSTANTS = {f.name for f in dataclasses.fields(Fluid)} - {"name"}  # what
 # the effects that act on other bodies than a fluid; the others need the scene's fluid and a scene
 # without one builds none of them
 SOLID_EFFECTS = ("solid_mechanics", "solid_artificial_viscosity", "artificial_stress", "plasticity", "swegle_criterion",
-                 "xsph", "conservative_smoothing", "stress_points", "hourglass_control", "contact", "external_force")
+                 "xsph", "conservative_smoothing", "stress_points", "hourglass_control", "contact", "external_force",
+                 "fracture")
 # what total-Lagrangian bodies do not carry yet: their stress is hyperelastic
 WITHOUT_TOTAL_LAGRANGIAN = ("plasticity", "stress_points")
 # what the stress points do not carry yet: their stress is elastic, with the linear equation of state
@@ -179,7 +180,7 @@ def _solid_terms(ph: Physics, ctx: Context) -> list[Term]:
              Continuity(SOLID_RELATION, name="solid_continuity"),
              StressForce(with_stress, ph.stress_exponent, ph.dx if with_stress else None, ph.operator == "kgc")]
     # total-Lagrangian bodies (terms.total_lagrangian), on the reference pairs
-    terms += [DeformationGradient(), HyperelasticStress(), PiolaForce()]
+    terms += [DeformationGradient("fracture" in ctx.effects), HyperelasticStress(), PiolaForce()]
     if ctx.mie_gruneisen:  # the pressure depends on the internal energy: the energy equation of solids
         terms += [ThermalEnergy(SOLID_RELATION, name="solid_pressure_work"), DeviatoricWork()]
     return terms
@@ -212,6 +213,8 @@ EFFECTS: dict[str, Callable[[Physics, Context], list[Term]]] = {
         "solid_artificial_viscosity"), ReferenceViscosity(ph.solid_alpha, ph.h)],
     "hourglass_control": lambda ph, ctx: [HourglassControl(ph.hourglass_alpha)],
     "contact": lambda ph, ctx: [PenaltyContact(ph.dx, ph.contact_stiffness)],
+    # bonds of total-Lagrangian bodies that break on their critical stretch, and contact across the crack
+    "fracture": lambda ph, ctx: [BondFailure(), CrackContact(ph.dx, ph.contact_stiffness)],
     "external_force": lambda ph, ctx: [ExternalForce()],  # the scene's load per particle, a_ext
     "artificial_stress": lambda ph, ctx: [TensileArtificialStress(ph.stress_epsilon)],
     # the constraint stage, on bodies with a yield stress: linear hardening or Johnson-Cook
@@ -262,6 +265,10 @@ def _check_stress_points(effects: Sequence[str], physics: Physics, bodies: Seque
 def _check_total_lagrangian(effects: Sequence[str], bodies: Sequence[Body]) -> None:
     """Total-Lagrangian bodies and what they do not carry yet: named, with the fix."""
     tl = [b for b in bodies if b.formulation == "tl"]
+    if "fracture" in effects and not any(getattr(b.material, "critical_stretch", 0.0) for b in tl):
+        raise ValueError("effect 'fracture' breaks the bonds of total-Lagrangian bodies whose material has a "
+                         "critical stretch (materials.ElasticSolid.critical_stretch), and this scene has none"
+                         + ("" if tl else "; its solids are updated-Lagrangian: scene.formulation=tl"))
     if not tl:
         return
     clash = [e for e in effects if e in WITHOUT_TOTAL_LAGRANGIAN]

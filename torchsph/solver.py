@@ -25,6 +25,7 @@ from .operators import PairCache, PairRate, pair_sum_matrices, scatter_all, sele
 from .scenes.base import Scene
 from .schemes import FLUID_CONSTANTS, SET_BY_THE_SOLVER, Physics, build_stages, check_inputs, effects_of
 from .stages import stages
+from .terms.fracture import initial_bonds
 from .state import Kind, State
 
 # default smoothing length over spacing per kernel: a support of 3 dx, where the lattice moment
@@ -186,6 +187,11 @@ class Solver:
         pairs = Pairs(found.i, found.j, found.rij, found.r, found.n, reducers)
         views = self._relation_views([r for r in self.relations if r.reference], self.state.body, found.i, found.j)
         self._reference = (pairs, views)
+        if "bond" in self.fields and "bond" not in self.state:  # a fracturing solid's bonds: its reference pairs
+            self.state = self.state.replace(fields={"bond": initial_bonds(x0, found.i, found.j, self.kernel.support(self.h), self.scene.cracks)})
+        elif self.scene.cracks and "bond" not in self.fields:
+            raise ValueError(f"scene {self.scene.name} has pre-cracks (Scene.cracks), which cut the bonds of a "
+                             f"fracturing total-Lagrangian solid; add the effect 'fracture' (effects=[fracture])")
 
     def replace_term(self, name: str, term) -> object:
         """Put `term` (a Term with the same interface, e.g. surrogates.LearnedTerm) in place of the step's
@@ -227,7 +233,8 @@ class Solver:
     def _provided(self) -> set[str]:
         """Fields the scene gives, those the integrator starts as a copy of another (v_transport = v) and
         those that start at zero (a solid's stress)."""
-        return set(self.scene.fields) | {f.name for f in FIELDS.values() if f.start is not None or f.zero_start}
+        return set(self.scene.fields) | {f.name for f in FIELDS.values()
+                                         if f.start is not None or f.zero_start or f.shape == "pair"}
 
     def _allocate(self, scene: Scene) -> State:
         needed = self.fields
@@ -283,9 +290,13 @@ class Solver:
         pairs = self._timed("pair_geometry", pairs_from_indices, state["x"], i, j, self.box, reducers) \
             if timed else pairs_from_indices(state["x"], i, j, self.box, reducers)
         caches = {None: PairCache(pairs, state, self.kernel, self.h)}  # key -> its pair cache, made on first use
-        if self._reference is not None:  # the reference pairs, with the geometry kept across steps
-            caches["reference"] = PairCache(self._reference[0], state, self.kernel, self.h,
-                                            self._reference_geometry.setdefault("reference", {}))
+        # the reference pairs, with the geometry kept across steps; where bonds break (terms.fracture) the
+        # intact bonds weigh W and grad W, and the geometry is computed again each evaluation
+        bonds = "bond" if "bond" in state else None
+        geometry = (lambda key: {}) if bonds else (lambda key: self._reference_geometry.setdefault(key, {}))
+        if self._reference is not None:
+            caches["reference"] = PairCache(self._reference[0], state, self.kernel, self.h, geometry("reference"),
+                                            weight_field=bonds)
 
         def views_of(relation):
             return self._reference[1] if relation.reference else selected
@@ -301,7 +312,7 @@ class Solver:
             if key not in caches:
                 base = caches["reference" if relation.reference else None]
                 caches[key] = base.masked(views[key]) if key in self._masked else base.subset(
-                    *views[key], geometry=self._reference_geometry.setdefault(key, {}) if relation.reference else None)
+                    *views[key], geometry=geometry(key) if relation.reference else None)
             return caches[key]
 
         rates: dict[str, torch.Tensor] = {}

@@ -156,3 +156,24 @@ def test_the_bar_in_tension_runs_with_stress_points_and_refuses_what_they_do_not
     assert proc.returncode == 2 and "scheme=solid_plain" in proc.stderr, proc.stderr
     proc = torchsph("scene=bar_tension", "scheme=solid_plain", "scene.stress_points=yes", f"output.dir={tmp_path / 'bad2'}")
     assert proc.returncode == 2 and "scene.stress_points" in proc.stderr, proc.stderr
+
+
+def test_kalthoff_winkler_reports_its_crack_angles_and_writes_the_damage(tmp_path):
+    """scene=kalthoff_winkler (fracture): summary.json carries each crack's angle and length beside the
+    measured 70 degrees, the trajectory and ParaView files carry the damage, crack.png draws it; the bonds
+    (a per-pair field) stay out of the trajectory; the struck edge does work, so there is no energy drift."""
+    out = tmp_path / "kw"
+    proc = torchsph("scene=kalthoff_winkler", "scheme=solid_plain", "scene.dx=0.005", "t_end=4e-5",
+                    f"output.dir={out}", check=0)
+    assert "driven at a prescribed velocity" in proc.stdout and "crack_0_angle_deg" in proc.stdout
+    summary = json.loads((out / "summary.json").read_text())
+    results = summary["results"]
+    assert results["measured_crack_angle_deg"] == 70.0 and summary["energy_drift"] is None and summary["driven"]
+    assert 40.0 < results["crack_0_angle_deg"] < 80.0 and results["crack_1_length_m"] > 0.01, results
+    with h5py.File(out / "trajectory.h5", "r") as f:
+        damage = f["damage"][-1]
+        assert damage.shape == (summary["particles"],) and damage.max() > 0.3 and "bond_intact" not in f
+    assert (out / "crack.png").stat().st_size > 0
+    import pyvista
+    frame = pyvista.read(sorted((out / "paraview").glob("frames_*.vtp"))[-1])
+    assert frame["damage"].max() > 0.3 and "bond_intact" not in frame.array_names

@@ -17,7 +17,7 @@ from torchsph.state import Kind
 from torchsph.terms import RateTerm
 
 SCENES = {"dam_break_2d": 0.2, "taylor_green": 0.2, "poiseuille": 0.1, "sod_shock_tube": None, "droplet": 0.1,
-          "oscillating_plate": 0.005}
+          "oscillating_plate": 0.005, "kalthoff_winkler": 0.01}
 
 
 @pytest.mark.parametrize("scheme", sorted(SCHEMES))
@@ -30,7 +30,7 @@ def test_every_field_of_every_step_is_declared(scheme):
         for field in solver.fields:
             assert declared(field).name == field
             assert tuple(solver.state[field].shape[1:]) == {"scalar": (), "index": (), "vector": (solver.scene.dim,),
-                                                           "tensor": (solver.scene.dim,) * 2}[FIELDS[field].shape]
+                                                           "tensor": (solver.scene.dim,) * 2, "pair": ()}[FIELDS[field].shape]
 
 
 def test_a_declaration_is_made_once():

@@ -28,6 +28,8 @@ class Scene:
     hooks:   what the scene adds to a run's loop: factories scene -> hooks.Hook (the dam break's surge front).
     snapshot: the field the end-of-run snapshot.png colours, and the roles of the bodies it colours
              (the others are drawn grey).
+    cracks:  pre-cracks of a fracturing solid (effect fracture): 2-D segments ((x0, y0), (x1, y1)) in the
+             reference configuration that no bond crosses (terms.fracture).
     """
 
     name: str
@@ -46,6 +48,7 @@ class Scene:
     unsuited: dict[str, str] = field(default_factory=dict)
     hooks: tuple = ()
     snapshot: tuple[str, tuple[str, ...]] = ("p", ("fluid",))
+    cracks: tuple = ()
 
     @property
     def dim(self) -> int:

@@ -1,6 +1,7 @@
 """Physics terms, one file per family. See `base` for what a term is."""
 from .base import ConstraintTerm, RateTerm, SetTerm, Term
 from .contact import PenaltyContact
+from .fracture import BondFailure, CrackContact
 from .conduction import HeatConduction, HeatFluxWall, IsothermalWall
 from .continuity import Continuity
 from .corrections import GradientCorrection

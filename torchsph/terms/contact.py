@@ -12,6 +12,7 @@ from __future__ import annotations
 import math
 
 import torch
+from torch import Tensor
 
 from ..bodies import Relation
 from ..operators import PairCache, PairRate
@@ -44,13 +45,18 @@ class PenaltyContact(RateTerm):
             raise ValueError(f"the contact stiffness contact_stiffness must be above 0, got {stiffness!r}")
         self.dx, self.stiffness = float(dx), float(stiffness)
 
+    def _separation(self, pc: PairCache) -> tuple[Tensor, Tensor]:
+        """(r_ij, |r_ij|) now: the current search's pairs carry them."""
+        return pc.pairs.rij, pc.pairs.r
+
     def __call__(self, state: State, pc: PairCache):
         p = pc.pairs
+        rij, r = self._separation(pc)
         E = state.constant("youngs_modulus")
         E_i, E_j = E[p.i], E[p.j]
         spring = self.stiffness * E_i * E_j / (E_i + E_j).clamp_min(1e-30) * self.dx ** (state.dim - 1)
-        overlap = torch.clamp(1.0 - p.r / self.dx, min=0.0)
-        force = (spring * overlap / p.r.clamp_min(1e-30 * self.dx)).unsqueeze(-1) * p.rij
+        overlap = torch.clamp(1.0 - r / self.dx, min=0.0)
+        force = (spring * overlap / r.clamp_min(1e-30 * self.dx)).unsqueeze(-1) * rij
         m_i, m_j = pc.gather("m")
         return {"dv": PairRate(force / m_i.unsqueeze(-1), -force / m_j.unsqueeze(-1))}
 

@@ -44,10 +44,16 @@ def reference_gradients(state: State, pc: PairCache) -> tuple[Tensor, Tensor, Te
     L0_i = [sum_j V0_j (X_j - X_i) (x) grad0 W_ij]^-1 (Bonet & Lok 1999; review eq. 15). They depend on
     the reference configuration only, so the reference pair cache computes them once for the run; the
     reference configuration is data (V0 is taken detached: a gradient with respect to m does not see it)."""
+    return _reference_operator(state, pc)[:3]
+
+
+def _reference_operator(state: State, pc: PairCache) -> tuple[Tensor, Tensor, Tensor, Tensor]:
+    """reference_gradients and (N,) bool: where the correction fell back (its matrix is singular: a particle
+    that lost its bonds, terms.fracture)."""
     def build():
         volume = state["m"].detach() / torch.where(state.destinations(TL_RELATION), state.constant("rho0"), 1.0)
-        g_i, g_j = make_operator("kgc", volume, pc).pair_gradW()
-        return volume, g_i, g_j
+        op = make_operator("kgc", volume, pc)
+        return (volume, *op.pair_gradW(), op.level < 2)
     return pc.fixed("tl_reference_gradients", build)
 
 
@@ -55,7 +61,9 @@ class DeformationGradient(SetTerm):
     """F_i = sum_j V0_j (x_j - x_i) (x) L0_i grad0 W_ij (review eq. 46's F; Vignjevic et al. 2006 eq. 12), the
     corrected reference gradient of the current positions: exact for any affine motion x = A X + b. The
     density follows as rho_i = rho0 / det F_i (mass conservation in the reference frame), in place of
-    integrating the continuity equation."""
+    integrating the continuity equation. fracture: the sums run over the intact bonds (terms.fracture), and
+    a particle whose bonds no longer span the space (its corrected gradient's matrix is singular) takes
+    F = I: it carries no stress."""
 
     name = "deformation_gradient"
     reads = ("x", "m")
@@ -64,13 +72,20 @@ class DeformationGradient(SetTerm):
     from_positions = ("rho",)
     relation = TL_RELATION
 
+    def __init__(self, fracture: bool = False):
+        self.fracture = fracture
+        if fracture:  # after the bonds of this evaluation broke
+            self.reads = self.reads + ("bond",)
+
     def __call__(self, state: State, pc: PairCache):
-        volume, g_i, g_j = reference_gradients(state, pc)
+        volume, g_i, g_j, singular = _reference_operator(state, pc)
         p = pc.pairs
         dx = -pc.difference("x")  # x_j - x_i
         outer = lambda a, b: a.unsqueeze(-1) * b.unsqueeze(-2)
         F = scatter(state.n, p, volume[p.j, None, None] * outer(dx, g_i), -volume[p.i, None, None] * outer(dx, g_j))
         tl = state.destinations(self.relation)
+        if self.fracture:
+            tl = tl & ~singular
         F = torch.where(tl[:, None, None], F, _eye(state))
         _, J = small_adjugate(F)
         rho = state.constant("rho0") / torch.where(tl, J, 1.0)
