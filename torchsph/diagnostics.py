@@ -40,13 +40,15 @@ def body_totals(state: State, g) -> dict[str, torch.Tensor]:
 
 
 def elastic_energy(state: State) -> torch.Tensor:
-    """The strain energy of the updated-Lagrangian elastic bodies, sum_i V_i (S_i : S_i / (4 G) + p_i^2 / (2 K))
+    """The strain energy of the updated-Lagrangian elastic bodies (and yielding total-Lagrangian ones), sum_i V_i (S_i : S_i / (4 G) + p_i^2 / (2 K))
     with V = m / rho (Hooke's law; materials.ElasticSolid), S : S of the 3-D deviator
     (terms.solids.deviator_square)."""
     from .terms.solids import deviator_square
 
     G, K = state.constant("shear_modulus"), state.constant("bulk_modulus")
-    solid = (G > 0) & state.of_bodies(torch.tensor([b.formulation == "ul" for b in state.bodies]))
+    # and the yielding total-Lagrangian ones, whose stress is the same hypoelastic S and p
+    solid = (G > 0) & state.of_bodies(torch.tensor([b.formulation == "ul" or bool(getattr(b.material, "plastic", 0.0))
+                                                    for b in state.bodies]))
     density = deviator_square(state["S"]) / (4.0 * torch.where(solid, G, 1.0)) + state["p"].square() / (2.0 * torch.where(solid, K, 1.0))
     return torch.where(solid, state["m"] / state["rho"] * density, 0.0).sum()
 

@@ -224,6 +224,12 @@ class ElasticPlasticSolid(ElasticSolid):
         """1: the radial return of terms.plasticity.RadialReturn applies (a relation's material key)."""
         return 1.0
 
+    @property
+    def plastic(self) -> float:
+        """1: the body yields (a relation's material key: a total-Lagrangian body's stress is then the
+        hypoelastic-plastic one, terms.total_lagrangian)."""
+        return 1.0
+
 
 @dataclass(frozen=True)
 class JohnsonCookSolid(ElasticSolid):
@@ -264,6 +270,11 @@ class JohnsonCookSolid(ElasticSolid):
         if self.taylor_quinney > 0 and not self.heat_capacity:
             raise ValueError(f"material {self.label}: plastic work heats the solid (taylor_quinney = "
                              f"{self.taylor_quinney}), which needs its heat_capacity (J/(kg K)); or set taylor_quinney: 0")
+
+    @property
+    def plastic(self) -> float:
+        """1: the body yields (see ElasticPlasticSolid.plastic)."""
+        return 1.0
 
     @property
     def yield_stress(self) -> float:

@@ -28,7 +28,8 @@ from .terms import ArtificialStress, SplashTensionRelease, SummationDensity, Tra
 from .terms import (DeviatoricWork, HookeStressRate, JohnsonCookReturn, RadialReturn, SolidPressure, StressForce, SwegleCriterion, TensileArtificialStress,
                     VelocityGradient, XSPH, ConservativeSmoothing)
 from .terms import (BondFailure, CrackContact, DeformationGradient, ExternalForce, HourglassControl, HyperelasticStress,
-                    PenaltyContact, PiolaForce, ReferenceViscosity)
+                    PenaltyContact, PiolaForce, ReferenceVelocityGradient, ReferenceViscosity)
+from .terms.total_lagrangian import TL_JOHNSON_COOK, TL_LINEAR_HARDENING, TL_PLASTIC
 from .terms.solids import SOLID_RELATION
 from .terms.stress_points import (ON_STRESS_POINTS, STRESS_POINTS, StressPointContinuity, StressPointForce,
                                   StressPointVelocity, VelocityPointDensity)
@@ -84,7 +85,7 @@ SOLID_EFFECTS = ("solid_mechanics", "solid_artificial_viscosity", "artificial_st
                  "xsph", "conservative_smoothing", "stress_points", "hourglass_control", "contact", "external_force",
                  "fracture")
 # what total-Lagrangian bodies do not carry yet: their stress is hyperelastic
-WITHOUT_TOTAL_LAGRANGIAN = ("plasticity", "stress_points")
+WITHOUT_TOTAL_LAGRANGIAN = ("stress_points",)
 # what the stress points do not carry yet: their stress is elastic, with the linear equation of state
 WITHOUT_STRESS_POINTS = ("artificial_stress", "plasticity", "swegle_criterion")
 WITHOUT_FLUID = ("heat_conduction",) + SOLID_EFFECTS
@@ -180,7 +181,11 @@ def _solid_terms(ph: Physics, ctx: Context) -> list[Term]:
              Continuity(SOLID_RELATION, name="solid_continuity"),
              StressForce(with_stress, ph.stress_exponent, ph.dx if with_stress else None, ph.operator == "kgc")]
     # total-Lagrangian bodies (terms.total_lagrangian), on the reference pairs
-    terms += [DeformationGradient("fracture" in ctx.effects), HyperelasticStress(), PiolaForce()]
+    plastic = "plasticity" in ctx.effects and any(b.formulation == "tl" and getattr(b.material, "plastic", 0.0)
+                                                   for b in ctx.bodies)
+    terms += [DeformationGradient("fracture" in ctx.effects), HyperelasticStress(plastic), PiolaForce()]
+    if plastic:  # yielding total-Lagrangian bodies: the Jaumann rate of S from dF/dt F^-1 (terms.plasticity returns it)
+        terms += [ReferenceVelocityGradient(), _named(HookeStressRate(TL_PLASTIC), "reference_hooke_stress_rate")]
     if ctx.mie_gruneisen:  # the pressure depends on the internal energy: the energy equation of solids
         terms += [ThermalEnergy(SOLID_RELATION, name="solid_pressure_work"), DeviatoricWork()]
     return terms
@@ -218,7 +223,9 @@ EFFECTS: dict[str, Callable[[Physics, Context], list[Term]]] = {
     "external_force": lambda ph, ctx: [ExternalForce()],  # the scene's load per particle, a_ext
     "artificial_stress": lambda ph, ctx: [TensileArtificialStress(ph.stress_epsilon)],
     # the constraint stage, on bodies with a yield stress: linear hardening or Johnson-Cook
-    "plasticity": lambda ph, ctx: [RadialReturn(), JohnsonCookReturn(ctx.damage)],
+    "plasticity": lambda ph, ctx: [RadialReturn(), JohnsonCookReturn(ctx.damage),
+                                   _named(RadialReturn(TL_LINEAR_HARDENING), "reference_radial_return"),
+                                   _named(JohnsonCookReturn(relation=TL_JOHNSON_COOK), "reference_johnson_cook_return")],
     "swegle_criterion": lambda ph, ctx: [SwegleCriterion()],  # a diagnostic: where tension can clump pairs
     "xsph": lambda ph, ctx: [XSPH(ph.xsph_epsilon)],
     "conservative_smoothing": lambda ph, ctx: [ConservativeSmoothing(ph.smoothing_alpha)],
@@ -279,6 +286,10 @@ def _check_total_lagrangian(effects: Sequence[str], bodies: Sequence[Body]) -> N
         if not isinstance(b.material, ElasticSolid):
             raise ValueError(f"total-Lagrangian body {b.name!r} needs an elastic material (materials.ElasticSolid), "
                              f"got {b.material!r}")
+        if getattr(b.material, "damages", 0.0):
+            raise ValueError(f"total-Lagrangian body {b.name!r}: its material has Johnson-Cook damage constants, which "
+                             f"total-Lagrangian bodies do not carry yet (their fracture is the bonds' critical stretch, "
+                             f"effect fracture); run it with scene.formulation=ul")
         if b.material.mie_gruneisen:
             raise ValueError(f"total-Lagrangian body {b.name!r}: its material has a Hugoniot slope (Mie-Grueneisen), "
                              f"and the total-Lagrangian stress is hyperelastic; run it with scene.formulation=ul")

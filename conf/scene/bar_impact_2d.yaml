@@ -13,3 +13,4 @@ hugoniot_slope: 0.0      # s of the shock Hugoniot U_s = c0 + s u_p; above 1: th
 gruneisen: 0.0           # gamma0 of the Mie-Grueneisen pressure
 speed: 10.0             # v (m/s) toward the wall
 material: null          # a solid of conf/material (steel, copper, aluminium, rubber) in place of the constants
+formulation: ul        # ul: updated-Lagrangian; tl: total-Lagrangian bars meeting by penalty contact

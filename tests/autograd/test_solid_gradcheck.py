@@ -133,3 +133,48 @@ def test_gradcheck_one_total_lagrangian_step(hyperelastic):
 
     args = (x / scene.dx).requires_grad_(True), v.clone().requires_grad_(True)
     assert torch.autograd.gradcheck(step, args, eps=1e-6, atol=1e-5, rtol=1e-4)
+
+
+def test_gradcheck_one_total_lagrangian_step_with_bonds_and_a_pre_crack():
+    """A fracturing total-Lagrangian plate before any bond breaks in the step (a critical stretch of 0.5): the
+    bonds a pre-crack cut weigh W and grad W and the corrected reference gradient is that of the intact
+    ones; the step is differentiable through all of it (the bonds themselves are data)."""
+    import dataclasses
+
+    scene = make_scene("oscillating_plate", dx=0.004, length=0.016, thickness=0.008, formulation="tl")
+    bodies = tuple(dataclasses.replace(b, material=b.material.replace(critical_stretch=0.5)) for b in scene.bodies)
+    scene = dataclasses.replace(scene, bodies=bodies, effects=scene.effects + ("fracture",),
+                                cracks=(((0.006, -0.001), (0.006, 0.0041)),))
+    solver = Solver(scene, scheme="solid_plain", physics={"operator": "kgc"})
+    assert int((solver.state["bond"] == 0).sum()) > 0
+    gen = torch.Generator().manual_seed(3)
+    X = scene.fields["x"]
+    x = X + 0.05 * scene.dx * torch.randn(X.shape, generator=gen, dtype=X.dtype)
+    v = torch.randn(X.shape, generator=gen, dtype=X.dtype)
+
+    def step(x, v):
+        state = solver.state.replace(fields={"x": x * scene.dx, "v": v})
+        out = solver.advance(solver.state.replace(fields=solver.evaluate(state).fields), 1e-5)
+        assert torch.equal(out["bond"], solver.state["bond"])  # no bond broke
+        return out["x"] / scene.dx, out["v"], out["P"] / 1e6
+
+    args = (x / scene.dx).requires_grad_(True), v.clone().requires_grad_(True)
+    assert torch.autograd.gradcheck(step, args, eps=1e-6, atol=1e-5, rtol=1e-4)
+
+
+def test_gradcheck_one_total_lagrangian_plastic_step():
+    """Two total-Lagrangian bars that yield (J2 in the reference frame: grad v = dF/dt F^-1, the Jaumann rate,
+    the radial return, P = J sigma F^-T), some particles yielding in the step, meeting by contact."""
+    scene = make_scene("bar_impact_2d", **BAR, yield_stress=2e8, formulation="tl")
+    x, v, S = _inputs(scene, 1e8)
+    solver = Solver(scene, scheme="solid_plain")  # the reference configuration: the scene's lattice (data)
+
+    def step(x, v, S):
+        state = solver.state.replace(fields={"x": x * scene.dx, "v": v, "S": S * 1e8})
+        out = solver.advance(solver.state.replace(fields=solver.evaluate(state).fields), 2e-8)
+        return out["x"] / scene.dx, out["v"], out["S"] / 1e8, out["plastic_strain"] * 1e3
+
+    yielded = step(x / scene.dx, v, S / 1e8)[3] > 0
+    assert 0 < int(yielded.sum()) < yielded.numel()
+    args = tuple(t.clone().requires_grad_(True) for t in (x / scene.dx, v, S / 1e8))
+    assert torch.autograd.gradcheck(step, args, eps=1e-6, atol=1e-5, rtol=1e-4)

@@ -11,9 +11,9 @@ from torchsph.solver import Solver
 ALUMINIUM = {"rho0": 2700.0, "youngs_modulus": 70e9, "poisson_ratio": 0.33, "yield_stress": 300e6, "speed": 100.0}
 
 
-def _pulse(name="bar_impact", operator="sph", **params):
+def _pulse(name="bar_impact", operator="sph", scheme="solid", **params):
     scene = make_scene(name, **params)
-    solver = Solver(scene, scheme="solid", physics={"operator": operator})
+    solver = Solver(scene, scheme=scheme, physics={"operator": operator})
     face = InterfaceStress(scene)
     solver.run(scene.t_end, hooks=[face])
     material, T = scene.bodies[0].material, scene.scales["T"]  # T = L / c
@@ -51,6 +51,30 @@ def test_a_plastic_bar_carries_the_elastic_precursor_and_the_plastic_wave(harden
     assert abs(s - 1) < 1.5 * abs(measured - 1), s
     state = solver.state
     assert float(state["plastic_strain"].max()) > 0.005 and float(state["plastic_strain"].min()) >= 0
+
+
+# total-Lagrangian bars (scene.formulation=tl), meeting by the penalty contact: the face stress as the contact
+# force per area. Measured (stress, contact time): elastic 1.0005, 0.9482 at dx = 2 mm and 1.0004, 0.9649 at
+# 1 mm; aluminium at 100 m/s (J2 in the reference frame: the Jaumann rate of dF/dt F^-1, the radial return,
+# P = J sigma F^-T) 1.0097 at 2 mm and 1.0088 at 1 mm, 1.0087 with H = 5 GPa (the elastic answer: 1.14)
+@pytest.mark.parametrize("dx,stress,time", [(0.002, 1.0005, 0.9482), (0.001, 1.0004, 0.9649)])
+def test_a_total_lagrangian_bar_rebounds_with_rho_c_v(dx, stress, time):
+    s, t, solver = _pulse(dx=dx, formulation="tl", scheme="solid_plain")
+    assert abs(s - 1) < 1.5 * abs(stress - 1) and abs(t - 1) < 1.5 * abs(time - 1), (s, t)
+    assert "penalty_contact" in [term.name for term in solver.terms]
+
+
+@pytest.mark.parametrize("dx,hardening,measured", [(0.002, 0.0, 1.0097), (0.001, 0.0, 1.0088), (0.001, 5e9, 1.0087)])
+def test_a_total_lagrangian_plastic_bar_carries_the_two_waves(dx, hardening, measured):
+    s, _, solver = _pulse(dx=dx, formulation="tl", scheme="solid_plain", hardening_modulus=hardening, **ALUMINIUM)
+    assert abs(s - 1) < 1.5 * abs(measured - 1), s
+    state = solver.state
+    names = [term.name for term in solver.terms]
+    assert "reference_radial_return" in names and "radial_return" not in names
+    assert float(state["plastic_strain"].max()) > 0.005
+    from torchsph.terms.plasticity import equivalent_stress
+    flow = ALUMINIUM["yield_stress"] + hardening * state["plastic_strain"]
+    assert bool((equivalent_stress(state["S"]) <= flow * (1 + 1e-9)).all())  # on or inside the yield surface
 
 
 def test_a_named_material_gives_the_bar_its_constants():
@@ -100,3 +124,27 @@ def test_a_plastic_impact_keeps_its_energy_as_kinetic_strain_and_plastic_work():
     plastic = 4e8 * float((m * state["plastic_strain"]).sum()) / 7850.0
     balance = (kinetic + float(solver.totals()["elastic"]) + plastic) / kinetic0 - 1.0
     assert abs(balance) < 1.5 * 0.0037 and plastic > 0.15 * kinetic0, (balance, plastic / kinetic0)
+
+
+def test_a_total_lagrangian_johnson_cook_bar_meets_the_updated_lagrangian_one():
+    """OFHC copper (conf/material/copper, its damage constants dropped: total-Lagrangian bodies do not carry
+    Johnson-Cook damage) at 100 m/s, dx = 2 mm: the total-Lagrangian bar's face stress within 0.55 % of the
+    updated-Lagrangian one's (measured; -3.506 against -3.487 GPa), and both yield and heat."""
+    import dataclasses
+
+    def run(formulation):
+        scene = make_scene("bar_impact", dx=0.002, material="copper", speed=100.0)
+        material = dataclasses.replace(scene.bodies[0].material, jc_d1=None)
+        bodies = tuple(dataclasses.replace(b, material=material, formulation=formulation) for b in scene.bodies)
+        scene = dataclasses.replace(scene, bodies=bodies, effects=scene.effects + ("plasticity",)
+                                    + (("contact",) if formulation == "tl" else ()))
+        solver = Solver(scene, scheme="solid_plain" if formulation == "tl" else "solid")
+        face, T = InterfaceStress(scene), scene.scales["T"]
+        solver.run(scene.t_end, hooks=[face])
+        return face.pulse((0.5 * T, 1.5 * T))[0], solver
+
+    ul, _ = run("ul")
+    tl, solver = run("tl")
+    assert abs(tl / ul - 1) < 1.5 * 0.0055, (tl, ul)
+    assert "reference_johnson_cook_return" in [t.name for t in solver.terms]
+    assert float(solver.state["plastic_strain"].max()) > 0.02 and float(solver.state["T"].max()) > 299.5

@@ -3,7 +3,7 @@
 sensitive to round-off and to the time step (a bond breaks or not at a threshold): one crack's angle moves
 by several degrees between runs that differ in the last bits. So the test runs three time steps
 (cfl_acoustic 0.2, 0.25, 0.3) and asserts on their six cracks: all grow from the notch tips and run most
-of the way to the plate's edge (measured 72-76 mm), their mean angle is within 10 degrees of the measured
+of the way to the plate's edge (measured 70.6-75.9 mm), their mean angle is within 10 degrees of the measured
 70 (the issue's bound) and within 1.5x of what was measured (65.1), and none is more than 16 degrees off
 (the farthest measured: 55.6). Beside it the case without the cure: at the hourglass coefficient the other
 solids use (10) the control's springs hold the crack tips shut and the cracks stall."""

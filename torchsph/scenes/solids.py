@@ -215,15 +215,28 @@ def cantilever(dx: float = 0.002, length: float = 0.2, thickness: float = 0.02, 
 
 class InterfaceStress(Hook):
     """The normal stress sigma_xx = -p + S_xx at the impact face every step (the mean over the particles
-    beside x = 0), written at the end as contact.csv; `pulse()` gives the plateau and the pulse's length."""
+    beside x = 0), written at the end as contact.csv; `pulse()` gives the plateau and the pulse's length.
+    Total-Lagrangian bars meet through the penalty contact, and the particles at a loaded surface see half
+    a kernel (their stress is 16 % low at the face, exact 7 dx in): there the face stress is the contact
+    force per area, the rate of the bar's momentum over its cross-section, d(sum m v_x)/dt / A."""
 
     def __init__(self, scene: Scene):
-        self.index = torch.nonzero(scene.fields["x"][:, 0].abs() < scene.dx).flatten()  # the columns beside x = 0
+        x = scene.fields["x"]
+        self.index = torch.nonzero(x[:, 0].abs() < scene.dx).flatten()  # the columns beside x = 0
+        self.bar = scene.body == 0
+        rho0 = scene.bodies[0].material.rho0
+        self.area = float(scene.fields["m"][self.bar].sum()) / (rho0 * float(x[self.bar, 0].max() - x[self.bar, 0].min() + scene.dx))
+        self._momentum = (scene.fields["m"][self.bar] * scene.fields["v"][self.bar, 0]).sum()
         self.times: list[float] = [0.0]
         self._stresses: list[torch.Tensor] = [torch.zeros((), dtype=torch.float64)]
 
     def on_step(self, state: State, dt: float) -> State:
-        sigma = state["S"][self.index, 0, 0] - state["p"][self.index]
+        if "P" in state:  # total-Lagrangian: the contact force per area
+            momentum = (state["m"][self.bar] * state["v"][self.bar, 0]).sum().detach()
+            sigma = (momentum - self._momentum.to(momentum)) / (dt * self.area)
+            self._momentum = momentum
+        else:
+            sigma = state["S"][self.index, 0, 0] - state["p"][self.index]
         self.times.append(state.time)  # tensors kept as they are: no device sync per step
         self._stresses.append(sigma.mean().detach())
         return state
@@ -259,7 +272,7 @@ class InterfaceStress(Hook):
 def bar_impact(dim: int = 1, dx: float = 0.001, length: float = 0.1, width: float = 0.01, rho0: float = 7850.0, youngs_modulus: float = 200.0e9,
                poisson_ratio: float = 0.0, yield_stress: float | None = None, hardening_modulus: float = 0.0,
                hugoniot_slope: float = 0.0, gruneisen: float = 0.0, speed: float = 10.0, material: str | None = None,
-               t_end: float | None = None, dtype=torch.float64, device=None) -> Scene:
+               t_end: float | None = None, formulation: str = "ul", dtype=torch.float64, device=None) -> Scene:
     """A bar of `length` L hitting a rigid frictionless wall at `speed` v: 1-D (uniaxial strain) or 2-D
     (plane strain, `width` across, free sides; with poisson_ratio 0 its wave is the 1-D one). The wall is
     the bar's mirror image: a second bar moving at -v from x = 0, so that the face x = 0 is a plane of
@@ -271,9 +284,12 @@ def bar_impact(dim: int = 1, dx: float = 0.001, length: float = 0.1, width: floa
     pressure Mie-Grueneisen's (review eqs. 34-36), with the solid's energy equation: a strong shock then
     loads the face to the Hugoniot pressure rho0 (c0 + s v) v. `material` names a solid of conf/material (steel,
     copper, aluminium, rubber) in place of the constants. The face's stress is written as contact.csv. By
-    default the run ends at 2.5 L / c."""
+    default the run ends at 2.5 L / c. formulation="tl" makes both bars total-Lagrangian (a yielding one
+    hypoelastic-plastic in the reference frame, terms.total_lagrangian); they then meet through the
+    penalty contact (effect contact) instead of the stress across the face."""
     if dx <= 0:
         raise ValueError(f"scene bar_impact: particle spacing dx must be positive, got {dx}")
+    _check_formulation("bar_impact", formulation)
     if material is not None:
         material = named(material)
         if not isinstance(material, ElasticSolid):
@@ -289,8 +305,8 @@ def bar_impact(dim: int = 1, dx: float = 0.001, length: float = 0.1, width: floa
             material = ElasticPlasticSolid(rho0, youngs_modulus=youngs_modulus, poisson_ratio=poisson_ratio,
                                            yield_stress=yield_stress, hardening_modulus=hardening_modulus, name="bar",
                                            **shock)
-    bar = Body("bar", "solid", material, moves=True)
-    mirror = Body("mirror", "solid", material, moves=True)
+    bar = Body("bar", "solid", material, moves=True, formulation=formulation)
+    mirror = Body("mirror", "solid", material, moves=True, formulation=formulation)
     across = [[], []] if dim == 1 else [[-0.5 * width], [0.5 * width]]
     x, body, bodies = assemble([(lattice([-length] + across[0], [0.0] + across[1], dx, dtype, device), bar),
                                 (lattice([0.0] + across[0], [length] + across[1], dx, dtype, device), mirror)])
@@ -303,7 +319,8 @@ def bar_impact(dim: int = 1, dx: float = 0.001, length: float = 0.1, width: floa
         fields={"x": x, "v": v, "rho": rho, "m": rho * dx ** dim,
                 "T": torch.full_like(rho, getattr(material, "room_temperature", 298.0)), "e": torch.zeros_like(rho)},
         body=body, bodies=bodies, box_lo=[-2 * length] * dim, box_hi=[2 * length] * dim, periodic=[False] * dim,
-        effects=("solid_mechanics",) + (("plasticity",) if yield_stress is not None else ()),
+        effects=("solid_mechanics",) + (("plasticity",) if yield_stress is not None else ())
+        + (("contact",) if formulation == "tl" else ()),
         physics={"g": [0.0] * dim}, scales={"L": length, "T": length / c, "U": speed},
         t_end=t_end if t_end is not None else 2.5 * length / c,
         unsuited=FLUIDS_ONLY, hooks=(InterfaceStress,), snapshot=("p", ("solid",)),

@@ -12,7 +12,8 @@ from .plasticity import JohnsonCookReturn, RadialReturn
 from .solids import (DeviatoricWork, HookeStressRate, SolidPressure, StressForce, SwegleCriterion, TensileArtificialStress,
                      VelocityGradient, XSPH, ConservativeSmoothing)
 from .splash import SplashTensionRelease
-from .total_lagrangian import DeformationGradient, HourglassControl, HyperelasticStress, PiolaForce, ReferenceViscosity
+from .total_lagrangian import (DeformationGradient, HourglassControl, HyperelasticStress, PiolaForce,
+                               ReferenceVelocityGradient, ReferenceViscosity)
 from .surface_tension import ColourGradient, InterfaceCurvature, SurfaceTensionForce, surface_tension_terms
 from .transport import ArtificialStress, SummationDensity, TransportVelocity
 from .momentum import EquationOfState, ExternalForce, Gravity, PressureForce
@@ -27,4 +28,4 @@ __all__ = ["Term", "SetTerm", "RateTerm", "ConstraintTerm", "HeatConduction", "H
            "RiemannFlux", "RiemannWall", "HookeStressRate", "JohnsonCookReturn", "RadialReturn", "SolidPressure", "StressForce", "SwegleCriterion", "XSPH", "ConservativeSmoothing", "DeviatoricWork",
            "TensileArtificialStress", "VelocityGradient", "ArtificialStress", "SummationDensity", "TransportVelocity",
            "DeformationGradient", "HourglassControl", "HyperelasticStress", "PiolaForce", "ReferenceViscosity",
-           "PenaltyContact", "ExternalForce"]
+           "PenaltyContact", "ExternalForce", "BondFailure", "CrackContact", "ReferenceVelocityGradient"]

@@ -45,6 +45,9 @@ class RadialReturn(ConstraintTerm):
     constants = ("shear_modulus", "yield_stress", "hardening_modulus")
     relation = PLASTIC_RELATION
 
+    def __init__(self, relation: Relation = PLASTIC_RELATION):
+        self.relation = relation
+
     def __call__(self, state: State, pc=None):
         S, eps = state["S"], state["plastic_strain"]
         G, H = state.constant("shear_modulus"), state.constant("hardening_modulus")
@@ -81,8 +84,8 @@ class JohnsonCookReturn(ConstraintTerm):
                  "room_temperature", "reference_strain_rate", "taylor_quinney", "heat_capacity")
     relation = JOHNSON_COOK_RELATION
 
-    def __init__(self, damage: bool = False):
-        self.damage = damage
+    def __init__(self, damage: bool = False, relation: Relation = JOHNSON_COOK_RELATION):
+        self.damage, self.relation = damage, relation
         self.reads = ("S", "plastic_strain", "T", "grad_v", "rho") + (("p", "damage") if damage else ())
         if damage:
             self.writes = ("S", "plastic_strain", "T", "damage")

@@ -97,7 +97,7 @@ class VelocityGradient(SetTerm):
     def __call__(self, state: State, pc: PairCache):
         op = make_operator(self.operator, None, pc)
         solid = state.destinations(self.relation)[:, None, None]
-        out = {"grad_v": torch.where(solid, op.gradient("v"), 0.0)}
+        out = {"grad_v": torch.where(solid, op.gradient("v"), state["grad_v"] if "grad_v" in state else 0.0)}
         if self.operator == "kgc":
             out["solid_L"] = torch.where(solid, op.L, _eye(state))
         return out

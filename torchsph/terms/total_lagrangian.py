@@ -28,6 +28,10 @@ from .base import RateTerm, SetTerm
 
 # a total-Lagrangian solid with its reference neighbours in its own piece (the body and those it bonds with)
 TL_RELATION = Relation(dest=("solid",), src=("solid",), formulation="tl", reference=True, pieces="within")
+# the total-Lagrangian bodies that yield (hypoelastic-plastic), and those of each plastic return
+TL_PLASTIC = Relation(dest=("solid",), src=(), material="plastic", formulation="tl")
+TL_LINEAR_HARDENING = Relation(dest=("solid",), src=(), material="linear_hardening", formulation="tl")
+TL_JOHNSON_COOK = Relation(dest=("solid",), src=(), material="johnson_cook", formulation="tl")
 
 register(Field("F", "tensor", "1", "deformation_gradient", role="auxiliary"))
 register(Field("P", "tensor", "Pa", "first_piola_kirchhoff_stress", role="auxiliary"))
@@ -78,11 +82,8 @@ class DeformationGradient(SetTerm):
             self.reads = self.reads + ("bond",)
 
     def __call__(self, state: State, pc: PairCache):
-        volume, g_i, g_j, singular = _reference_operator(state, pc)
-        p = pc.pairs
-        dx = -pc.difference("x")  # x_j - x_i
-        outer = lambda a, b: a.unsqueeze(-1) * b.unsqueeze(-2)
-        F = scatter(state.n, p, volume[p.j, None, None] * outer(dx, g_i), -volume[p.i, None, None] * outer(dx, g_j))
+        _, _, _, singular = _reference_operator(state, pc)
+        F = reference_gradient(state, pc, "x")
         tl = state.destinations(self.relation)
         if self.fracture:
             tl = tl & ~singular
@@ -90,6 +91,36 @@ class DeformationGradient(SetTerm):
         _, J = small_adjugate(F)
         rho = state.constant("rho0") / torch.where(tl, J, 1.0)
         return {"F": F, "rho": torch.where(tl, rho, state["rho"])}
+
+
+def reference_gradient(state: State, pc: PairCache, field: str) -> Tensor:
+    """(N, d, d) sum_j V0_j (f_j - f_i) (x) L0_i grad0 W_ij: the corrected reference gradient of a vector
+    field (of the positions: F; of the velocities: dF/dt)."""
+    volume, g_i, g_j = reference_gradients(state, pc)
+    p = pc.pairs
+    df = -pc.difference(field)  # f_j - f_i
+    outer = lambda a, b: a.unsqueeze(-1) * b.unsqueeze(-2)
+    return scatter(state.n, p, volume[p.j, None, None] * outer(df, g_i), -volume[p.i, None, None] * outer(df, g_j))
+
+
+class ReferenceVelocityGradient(SetTerm):
+    """grad v = dF/dt F^-1, dF/dt = sum_j V0_j (v_j - v_i) (x) L0_i grad0 W_ij (the time derivative of
+    DeformationGradient's sum): the spatial velocity gradient of a total-Lagrangian body from its
+    reference neighbours, which the Jaumann rate and the plastic returns of a yielding body read
+    (terms.solids.HookeStressRate, terms.plasticity); on the other bodies it is left as it is."""
+
+    name = "reference_velocity_gradient"
+    reads = ("v", "F", "m")
+    writes = ("grad_v",)
+    relation = TL_RELATION
+
+    def __call__(self, state: State, pc: PairCache):
+        rate = reference_gradient(state, pc, "v")
+        F = state["F"]
+        adj, J = small_adjugate(F)
+        grad = rate @ (adj / J[:, None, None])
+        tl = state.destinations(self.relation)
+        return {"grad_v": torch.where(tl[:, None, None], grad, state["grad_v"] if "grad_v" in state else 0.0)}
 
 
 def _inverse_transpose(F: Tensor) -> tuple[Tensor, Tensor]:
@@ -143,7 +174,7 @@ def _model_masks(state: State):
     total-Lagrangian bodies have."""
     for model, functions in MODELS.items():
         chosen = torch.tensor([b.formulation == "tl" and getattr(b.material, "hyperelastic", None) == model
-                               for b in state.bodies])
+                               and not getattr(b.material, "plastic", 0.0) for b in state.bodies])
         if bool(chosen.any()):
             yield model, functions, state.of_bodies(chosen)
 
@@ -173,6 +204,12 @@ class HyperelasticStress(SetTerm):
     uses_pairs = False
     relation = TL_RELATION
 
+    def __init__(self, plastic: bool = False):
+        self.plastic = plastic
+        if plastic:  # a yielding body's stress is its deviator S and the pressure of its density
+            self.reads = self.reads + ("S", "rho")
+            self.constants = self.constants + ("rho0", "bulk_modulus")
+
     def __call__(self, state: State, pc: PairCache | None):
         F, d = state["F"], state.dim
         tl = state.destinations(self.relation)
@@ -181,10 +218,29 @@ class HyperelasticStress(SetTerm):
         for _, (stress, _), mask in _model_masks(state):
             P_m, zz_m = stress(torch.where(mask[:, None, None], F, _eye(state)), mu, lam)
             P, sigma_zz = torch.where(mask[:, None, None], P_m, P), torch.where(mask, zz_m, sigma_zz)
+        if self.plastic:
+            P, sigma_zz = self._hypoelastic(state, P, sigma_zz)
         _, J = small_adjugate(F)
         in_plane = (P * F).sum((-1, -2)) / J  # tr(P F^T) / J
         p = -(in_plane + (3 - d) * sigma_zz) / 3.0
         return {"P": torch.where(tl[:, None, None], P, 0.0), "p": torch.where(tl, p, state["p"])}
+
+    @staticmethod
+    def _hypoelastic(state: State, P: Tensor, sigma_zz: Tensor) -> tuple[Tensor, Tensor]:
+        """On the yielding bodies (TL_PLASTIC): the Cauchy stress sigma = S - p I of the deviator the Jaumann
+        rate and the plastic return carry (terms.solids, terms.plasticity) and of the linear equation of
+        state p = K (rho / rho0 - 1), rho = rho0 / J (review eq. 33, as the updated-Lagrangian solid), pulled
+        back to P = J sigma F^-T (Bonet & Wood 2008 eq. 4.43); out of plane sigma_zz = -tr S / (3 - d) - p (S is
+        traceless in 3-D)."""
+        plastic = state.destinations(TL_PLASTIC)
+        F, S = state["F"], state["S"]
+        inv_t, J = _inverse_transpose(torch.where(plastic[:, None, None], F, _eye(state)))
+        K, rho0 = state.constant("bulk_modulus"), state.constant("rho0")
+        p = K * (state["rho"] / torch.where(plastic, rho0, 1.0) - 1.0)
+        sigma = S - p[:, None, None] * _eye(state)
+        P_plastic = J[:, None, None] * sigma @ inv_t
+        zz = -S.diagonal(dim1=-2, dim2=-1).sum(-1) / max(3 - state.dim, 1) - p  # each out-of-plane entry
+        return torch.where(plastic[:, None, None], P_plastic, P), torch.where(plastic, zz, sigma_zz)
 
 
 class PiolaForce(RateTerm):
