@@ -390,7 +390,6 @@ def _wrap_up(solver, files, progress, out_dir, wall0, step0, code, failure, quie
     return code
 
 
-
 def _driven(scene) -> bool:
     """Whether a body of the scene moves at a velocity it holds fixed (kalthoff_winkler's struck edge)."""
     return any(b.moves and "v" in b.fixed for b in scene.bodies)

@@ -84,7 +84,7 @@ FLUID_CONSTANTS = {f.name for f in dataclasses.fields(Fluid)} - {"name"}  # what
 SOLID_EFFECTS = ("solid_mechanics", "solid_artificial_viscosity", "artificial_stress", "plasticity", "swegle_criterion",
                  "xsph", "conservative_smoothing", "stress_points", "hourglass_control", "contact", "external_force",
                  "fracture")
-# what total-Lagrangian bodies do not carry yet: their stress is hyperelastic
+# what total-Lagrangian bodies do not carry yet: stress points (between updated-Lagrangian particles)
 WITHOUT_TOTAL_LAGRANGIAN = ("stress_points",)
 # what the stress points do not carry yet: their stress is elastic, with the linear equation of state
 WITHOUT_STRESS_POINTS = ("artificial_stress", "plasticity", "swegle_criterion")
@@ -225,7 +225,7 @@ EFFECTS: dict[str, Callable[[Physics, Context], list[Term]]] = {
     # the constraint stage, on bodies with a yield stress: linear hardening or Johnson-Cook
     "plasticity": lambda ph, ctx: [RadialReturn(), JohnsonCookReturn(ctx.damage),
                                    _named(RadialReturn(TL_LINEAR_HARDENING), "reference_radial_return"),
-                                   _named(JohnsonCookReturn(relation=TL_JOHNSON_COOK), "reference_johnson_cook_return")],
+                                   _named(JohnsonCookReturn(ctx.damage, TL_JOHNSON_COOK), "reference_johnson_cook_return")],
     "swegle_criterion": lambda ph, ctx: [SwegleCriterion()],  # a diagnostic: where tension can clump pairs
     "xsph": lambda ph, ctx: [XSPH(ph.xsph_epsilon)],
     "conservative_smoothing": lambda ph, ctx: [ConservativeSmoothing(ph.smoothing_alpha)],
@@ -272,9 +272,11 @@ def _check_stress_points(effects: Sequence[str], physics: Physics, bodies: Seque
 def _check_total_lagrangian(effects: Sequence[str], bodies: Sequence[Body]) -> None:
     """Total-Lagrangian bodies and what they do not carry yet: named, with the fix."""
     tl = [b for b in bodies if b.formulation == "tl"]
-    if "fracture" in effects and not any(getattr(b.material, "critical_stretch", 0.0) for b in tl):
+    if "fracture" in effects and not any(getattr(b.material, "critical_stretch", 0.0) or getattr(b.material, "damages", 0.0)
+                                         for b in tl):
         raise ValueError("effect 'fracture' breaks the bonds of total-Lagrangian bodies whose material has a "
-                         "critical stretch (materials.ElasticSolid.critical_stretch), and this scene has none"
+                         "critical stretch (materials.ElasticSolid.critical_stretch) or Johnson-Cook damage "
+                         "constants, and this scene has none"
                          + ("" if tl else "; its solids are updated-Lagrangian: scene.formulation=tl"))
     if not tl:
         return
@@ -286,10 +288,10 @@ def _check_total_lagrangian(effects: Sequence[str], bodies: Sequence[Body]) -> N
         if not isinstance(b.material, ElasticSolid):
             raise ValueError(f"total-Lagrangian body {b.name!r} needs an elastic material (materials.ElasticSolid), "
                              f"got {b.material!r}")
-        if getattr(b.material, "damages", 0.0):
-            raise ValueError(f"total-Lagrangian body {b.name!r}: its material has Johnson-Cook damage constants, which "
-                             f"total-Lagrangian bodies do not carry yet (their fracture is the bonds' critical stretch, "
-                             f"effect fracture); run it with scene.formulation=ul")
+        if getattr(b.material, "damages", 0.0) and "fracture" not in effects:
+            raise ValueError(f"total-Lagrangian body {b.name!r}: its material has Johnson-Cook damage constants, and a "
+                             f"total-Lagrangian body fails by its bonds breaking where D reaches 1: add the effect "
+                             f"fracture (effects=[fracture]), or drop the damage constants")
         if b.material.mie_gruneisen:
             raise ValueError(f"total-Lagrangian body {b.name!r}: its material has a Hugoniot slope (Mie-Grueneisen), "
                              f"and the total-Lagrangian stress is hyperelastic; run it with scene.formulation=ul")

@@ -188,7 +188,8 @@ class Solver:
         views = self._relation_views([r for r in self.relations if r.reference], self.state.body, found.i, found.j)
         self._reference = (pairs, views)
         if "bond" in self.fields and "bond" not in self.state:  # a fracturing solid's bonds: its reference pairs
-            self.state = self.state.replace(fields={"bond": initial_bonds(x0, found.i, found.j, self.kernel.support(self.h), self.scene.cracks)})
+            bond = initial_bonds(x0, found.i, found.j, self.kernel.support(self.h), self.scene.cracks)
+            self.state = self.state.replace(fields={"bond": bond})
         elif self.scene.cracks and "bond" not in self.fields:
             raise ValueError(f"scene {self.scene.name} has pre-cracks (Scene.cracks), which cut the bonds of a "
                              f"fracturing total-Lagrangian solid; add the effect 'fracture' (effects=[fracture])")

@@ -153,6 +153,35 @@ def test_the_checkpoint_carries_the_bonds_and_a_restart_continues_exactly():
     assert torch.equal(a.state["bond"], b.state["bond"]) and torch.equal(a.state["x"], b.state["x"])
 
 
+def test_johnson_cook_damage_breaks_the_bonds_of_the_particles_that_failed():
+    """A total-Lagrangian copper strip (Johnson-Cook, a failure strain d1 = 0.05 so that it fails soon) pulled
+    apart at +-60 m/s: the middle yields, its damage D reaches 1, the bonds of the failed particles break
+    (and only those: no critical stretch), and the two halves separate; the damage field is Johnson-Cook's D."""
+    import dataclasses
+
+    from torchsph.materials import named
+
+    copper = dataclasses.replace(named("copper"), jc_d1=0.05, jc_d2=0.0, jc_d3=0.0, jc_d4=0.0, jc_d5=0.0)
+    scene = _strip(speed=60.0, effects=("solid_mechanics", "plasticity", "fracture"))
+    scene = dataclasses.replace(scene, bodies=tuple(dataclasses.replace(b, material=copper) for b in scene.bodies),
+                                fields=dict(scene.fields, T=torch.full_like(scene.fields["rho"], 298.0),
+                                            rho=torch.full_like(scene.fields["rho"], copper.rho0),
+                                            m=torch.full_like(scene.fields["rho"], copper.rho0 * DX ** 2)))
+    solver = _solver(scene)
+    assert "reference_johnson_cook_return" in [t.name for t in solver.terms]
+    solver.run(t_end=40 * DX / copper.wave_speed)
+    state, pairs = solver.state, solver._reference[0]
+    failed = state["damage"] >= 1.0
+    assert 0 < int(failed.sum()) < state.n
+    broken = state["bond"] == 0
+    bonded = pairs.r < 0.999999 * solver.kernel.support(solver.h)
+    ends_failed = failed[pairs.i] | failed[pairs.j]
+    assert bool((broken[bonded] == ends_failed[bonded]).all())  # broken exactly where an end failed
+    X, x = scene.fields["x"], state["x"]
+    right = X[:, 0] > 20 * DX
+    assert float(x[right & ~failed, 0].min() - x[~right & ~failed, 0].max()) > 2 * DX  # the halves are apart
+
+
 def test_fracture_needs_a_breakable_total_lagrangian_body():
     with pytest.raises(ValueError, match="critical stretch"):
         _solver(_strip(critical_stretch=0.0))

@@ -185,7 +185,7 @@ def test_total_lagrangian_bodies_refuse_what_they_do_not_carry():
     scene = make_scene("oscillating_plate", **SMALL)
     with pytest.raises(ValueError, match="'stress_points' acts on updated-Lagrangian solids.*scene.formulation=ul"):
         Solver(scene, scheme="solid_plain", effects=("stress_points",))
-    with pytest.raises(ValueError, match="Johnson-Cook damage constants.*scene.formulation=ul"):
+    with pytest.raises(ValueError, match="Johnson-Cook damage constants.*add the effect fracture"):
         Solver(make_scene("bar_impact", dx=0.005, material="copper", speed=100.0, formulation="tl"), scheme="solid_plain")
     with pytest.raises(ValueError, match="hyperelastic must be one of"):
         ElasticSolid(1000.0, youngs_modulus=1e6, poisson_ratio=0.3, hyperelastic="mooney")

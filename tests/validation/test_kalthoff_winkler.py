@@ -9,11 +9,14 @@ of the way to the plate's edge (measured 70.6-75.9 mm), their mean angle is with
 solids use (10) the control's springs hold the crack tips shut and the cracks stall."""
 import math
 
+import pytest
 import torch
 
 from torchsph.scenes import make_scene
 from torchsph.scenes.fracture import MEASURED_CRACK_ANGLE_DEG, CrackPath
 from torchsph.solver import Solver
+
+pytestmark = pytest.mark.slow  # about 75 s on one core
 
 
 def _cracks(cfl=0.25, **physics):

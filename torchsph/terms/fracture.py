@@ -12,7 +12,8 @@ bond form; the pseudo-springs of Chakraborty & Shaw 2013, Int. J. Impact Eng. 58
 
 A bond breaks, for good, when its stretch (|x_ij| - |X_ij|) / |X_ij| exceeds the critical stretch of its
 materials (materials.ElasticSolid.critical_stretch; the criterion of bond-based peridynamics, Silling &
-Askari 2005, Comput. Struct. 83, 1526-1535). A particle left with fewer than d + 1 intact bonds no longer has a
+Askari 2005, Comput. Struct. 83, 1526-1535), or when the Johnson-Cook damage D of either end reaches 1 (a
+yielding body with damage constants, terms.plasticity; Islam & Peng 2019). A particle left with fewer than d + 1 intact bonds no longer has a
 deformation gradient and is let go: its remaining bonds break, and it flies as a fragment that meets the
 body through crack contact. Bonds whose reference segment crosses a pre-crack of the scene (Scene.cracks)
 start broken: the visibility criterion of Belytschko, Krongauz, Organ, Fleming & Krysl 1996 (CMAME 139,
@@ -73,15 +74,15 @@ def _pair_critical_stretch(state: State, pc: PairCache) -> Tensor:
 
 
 class BondFailure(SetTerm):
-    """Breaks the bonds stretched beyond their critical stretch, lets go of the particles left with fewer
-    than d + 1 intact bonds, and writes the damage 1 - (intact bonds) / (bonds at the start of the run's
+    """Breaks the bonds stretched beyond their critical stretch and those of a particle whose Johnson-Cook
+    damage reached 1, lets go of the particles left with fewer than d + 1 intact bonds, and writes the damage 1 - (intact bonds) / (bonds at the start of the run's
     reference pairs) of each particle (0 intact, 1 a free fragment), for the trajectory and ParaView.
     Broken bonds stay broken: the step carries the bond field from one evaluation to the next."""
 
     name = "bond_failure"
-    reads = ("x", "bond")
+    reads = ("x", "bond", "damage")
     writes = ("bond", "damage")
-    constants = ("critical_stretch",)
+    constants = ("critical_stretch", "damages")
     relation = TL_RELATION
 
     def __call__(self, state: State, pc: PairCache):
@@ -93,6 +94,11 @@ class BondFailure(SetTerm):
         x = pc.difference("x")
         stretch = torch.sqrt(dot(x, x)) / p.r - 1.0
         bond = torch.where(stretch > _pair_critical_stretch(state, pc), 0.0, bond)
+        # a body with Johnson-Cook damage (terms.plasticity): a bond breaks when either end has failed, D >= 1
+        # (Islam & Peng 2019's pseudo-springs); its damage field stays Johnson-Cook's D
+        cumulative = state.constant("damages") > 0
+        failed = cumulative & (state["damage"] >= 1.0)
+        bond = torch.where(failed[p.i] | failed[p.j], 0.0, bond)
         intact = scatter(state.n, p, bond, bond)
         tl = state.destinations(self.relation)
         free = tl & (intact < state.dim + 1)
@@ -101,7 +107,7 @@ class BondFailure(SetTerm):
         genuine = _bonded(p.r, pc.kernel.support(pc.h)).to(bond.dtype)
         initial = scatter(state.n, p, genuine, genuine)
         damage = 1.0 - intact / initial.clamp_min(1.0)
-        return {"bond": bond.detach(), "damage": torch.where(tl, damage.detach(), state["damage"])}
+        return {"bond": bond.detach(), "damage": torch.where(tl & ~cumulative, damage.detach(), state["damage"])}
 
     def diagnostics(self, state: State) -> dict[str, float]:
         """The number of broken bonds (a column of diagnostics.csv)."""

@@ -230,7 +230,7 @@ class HyperelasticStress(SetTerm):
         """On the yielding bodies (TL_PLASTIC): the Cauchy stress sigma = S - p I of the deviator the Jaumann
         rate and the plastic return carry (terms.solids, terms.plasticity) and of the linear equation of
         state p = K (rho / rho0 - 1), rho = rho0 / J (review eq. 33, as the updated-Lagrangian solid), pulled
-        back to P = J sigma F^-T (Bonet & Wood 2008 eq. 4.43); out of plane sigma_zz = -tr S / (3 - d) - p (S is
+        back to P = J sigma F^-T (the Piola transformation); out of plane sigma_zz = -tr S / (3 - d) - p (S is
         traceless in 3-D)."""
         plastic = state.destinations(TL_PLASTIC)
         F, S = state["F"], state["S"]
