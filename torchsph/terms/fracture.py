@@ -75,9 +75,10 @@ def _pair_critical_stretch(state: State, pc: PairCache) -> Tensor:
 
 class BondFailure(SetTerm):
     """Breaks the bonds stretched beyond their critical stretch and those of a particle whose Johnson-Cook
-    damage reached 1, lets go of the particles left with fewer than d + 1 intact bonds, and writes the damage 1 - (intact bonds) / (bonds at the start of the run's
-    reference pairs) of each particle (0 intact, 1 a free fragment), for the trajectory and ParaView.
-    Broken bonds stay broken: the step carries the bond field from one evaluation to the next."""
+    damage reached 1, lets go of the particles left with fewer than d + 1 intact bonds, and writes each
+    particle's damage 1 - (intact bonds) / (its reference pairs inside the support): 0 intact, 1 a free
+    fragment (a body with Johnson-Cook damage keeps its D), for the trajectory and ParaView. Broken bonds
+    stay broken: the step carries the bond field from one evaluation to the next."""
 
     name = "bond_failure"
     reads = ("x", "bond", "damage")
@@ -110,7 +111,8 @@ class BondFailure(SetTerm):
         return {"bond": bond.detach(), "damage": torch.where(tl & ~cumulative, damage.detach(), state["damage"])}
 
     def diagnostics(self, state: State) -> dict[str, float]:
-        """The number of broken bonds (a column of diagnostics.csv)."""
+        """The reference pairs without a bond (a column of diagnostics.csv): those broken, those a pre-crack
+        cut and those at the support's edge (its growth is what broke)."""
         return {"broken_bonds": float((state["bond"] == 0).sum())}
 
 
