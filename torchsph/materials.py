@@ -174,6 +174,13 @@ class ElasticSolid(Material):
                              f"1.2-1.6), got {self.hugoniot_slope!r}")
 
     @property
+    def plastic(self) -> float:
+        """1 when the material yields (it has a yield stress: ElasticPlasticSolid, JohnsonCookSolid), a
+        relation's material key: a total-Lagrangian body's stress is then the hypoelastic-plastic one
+        (terms.total_lagrangian)."""
+        return 1.0 if getattr(self, "yield_stress", 0.0) else 0.0
+
+    @property
     def mie_gruneisen(self) -> float:
         """1 when the pressure follows the Mie-Grueneisen equation (a Hugoniot slope is given)."""
         return 1.0 if self.hugoniot_slope else 0.0
@@ -224,12 +231,6 @@ class ElasticPlasticSolid(ElasticSolid):
         """1: the radial return of terms.plasticity.RadialReturn applies (a relation's material key)."""
         return 1.0
 
-    @property
-    def plastic(self) -> float:
-        """1: the body yields (a relation's material key: a total-Lagrangian body's stress is then the
-        hypoelastic-plastic one, terms.total_lagrangian)."""
-        return 1.0
-
 
 @dataclass(frozen=True)
 class JohnsonCookSolid(ElasticSolid):
@@ -270,11 +271,6 @@ class JohnsonCookSolid(ElasticSolid):
         if self.taylor_quinney > 0 and not self.heat_capacity:
             raise ValueError(f"material {self.label}: plastic work heats the solid (taylor_quinney = "
                              f"{self.taylor_quinney}), which needs its heat_capacity (J/(kg K)); or set taylor_quinney: 0")
-
-    @property
-    def plastic(self) -> float:
-        """1: the body yields (see ElasticPlasticSolid.plastic)."""
-        return 1.0
 
     @property
     def yield_stress(self) -> float:

@@ -110,6 +110,27 @@ def test_gradcheck_one_stress_point_step(operator):
     assert torch.autograd.gradcheck(step, args, eps=1e-6, atol=1e-5, rtol=1e-4)
 
 
+def _gradcheck_tl_plate(scene, seed):
+    """gradcheck of one step of a small total-Lagrangian plate w.r.t. its current positions and velocities
+    (jittered off the lattice); the reference configuration is data."""
+    solver = Solver(scene, scheme="solid_plain", physics={"operator": "kgc"})
+    gen = torch.Generator().manual_seed(seed)
+    X = scene.fields["x"]
+    x = X + 0.05 * scene.dx * torch.randn(X.shape, generator=gen, dtype=X.dtype)
+    v = torch.randn(X.shape, generator=gen, dtype=X.dtype)
+
+    def step(x, v):
+        state = solver.state.replace(fields={"x": x * scene.dx, "v": v})
+        out = solver.advance(solver.state.replace(fields=solver.evaluate(state).fields), 1e-5)
+        if "bond" in out:
+            assert torch.equal(out["bond"], solver.state["bond"])  # no bond broke
+        return out["x"] / scene.dx, out["v"], out["rho"] / 1000.0, out["P"] / 1e6
+
+    args = (x / scene.dx).requires_grad_(True), v.clone().requires_grad_(True)
+    assert torch.autograd.gradcheck(step, args, eps=1e-6, atol=1e-5, rtol=1e-4)
+    return solver
+
+
 @pytest.mark.parametrize("hyperelastic", ["neo_hookean", "saint_venant_kirchhoff"])
 def test_gradcheck_one_total_lagrangian_step(hyperelastic):
     """A total-Lagrangian step (deformation gradient, hyperelastic stress, Piola force, hourglass control,
@@ -120,19 +141,7 @@ def test_gradcheck_one_total_lagrangian_step(hyperelastic):
     scene = make_scene("oscillating_plate", dx=0.004, length=0.016, thickness=0.008, formulation="tl")  # 8 + 8 particles
     scene = dataclasses.replace(scene, bodies=tuple(dataclasses.replace(b, material=b.material.replace(
         hyperelastic=hyperelastic)) for b in scene.bodies))
-    solver = Solver(scene, scheme="solid_plain", physics={"operator": "kgc"})
-    gen = torch.Generator().manual_seed(2)
-    X = scene.fields["x"]
-    x = X + 0.05 * scene.dx * torch.randn(X.shape, generator=gen, dtype=X.dtype)
-    v = torch.randn(X.shape, generator=gen, dtype=X.dtype)
-
-    def step(x, v):
-        state = solver.state.replace(fields={"x": x * scene.dx, "v": v})
-        out = solver.advance(solver.state.replace(fields=solver.evaluate(state).fields), 1e-5)
-        return out["x"] / scene.dx, out["v"], out["rho"] / 1000.0, out["P"] / 1e6
-
-    args = (x / scene.dx).requires_grad_(True), v.clone().requires_grad_(True)
-    assert torch.autograd.gradcheck(step, args, eps=1e-6, atol=1e-5, rtol=1e-4)
+    _gradcheck_tl_plate(scene, seed=2)
 
 
 def test_gradcheck_one_total_lagrangian_step_with_bonds_and_a_pre_crack():
@@ -145,21 +154,8 @@ def test_gradcheck_one_total_lagrangian_step_with_bonds_and_a_pre_crack():
     bodies = tuple(dataclasses.replace(b, material=b.material.replace(critical_stretch=0.5)) for b in scene.bodies)
     scene = dataclasses.replace(scene, bodies=bodies, effects=scene.effects + ("fracture",),
                                 cracks=(((0.006, -0.001), (0.006, 0.0041)),))
-    solver = Solver(scene, scheme="solid_plain", physics={"operator": "kgc"})
+    solver = _gradcheck_tl_plate(scene, seed=3)
     assert int((solver.state["bond"] == 0).sum()) > 0
-    gen = torch.Generator().manual_seed(3)
-    X = scene.fields["x"]
-    x = X + 0.05 * scene.dx * torch.randn(X.shape, generator=gen, dtype=X.dtype)
-    v = torch.randn(X.shape, generator=gen, dtype=X.dtype)
-
-    def step(x, v):
-        state = solver.state.replace(fields={"x": x * scene.dx, "v": v})
-        out = solver.advance(solver.state.replace(fields=solver.evaluate(state).fields), 1e-5)
-        assert torch.equal(out["bond"], solver.state["bond"])  # no bond broke
-        return out["x"] / scene.dx, out["v"], out["P"] / 1e6
-
-    args = (x / scene.dx).requires_grad_(True), v.clone().requires_grad_(True)
-    assert torch.autograd.gradcheck(step, args, eps=1e-6, atol=1e-5, rtol=1e-4)
 
 
 def test_gradcheck_one_total_lagrangian_plastic_step():

@@ -64,6 +64,20 @@ def test_a_total_lagrangian_bar_rebounds_with_rho_c_v(dx, stress, time):
     assert "penalty_contact" in [term.name for term in solver.terms]
 
 
+def test_a_total_lagrangian_bar_s_stress_is_low_only_at_its_loaded_face():
+    """Why the face stress of a total-Lagrangian bar is the contact force: at 0.8 L / c (dx = 1 mm) the
+    stress of the particles at the contact face is 0.841 of rho0 c v (their reference kernel is one-sided),
+    0.9994 seven particles in (measured)."""
+    scene = make_scene("bar_impact", dx=0.001, formulation="tl")
+    solver = Solver(scene, scheme="solid_plain")
+    solver.run(0.8 * scene.scales["T"])
+    P = solver.state["P"][:, 0, 0]  # uniaxial strain: sigma_xx = P_xx F_xx / det F = P_xx
+    x = scene.fields["x"][:, 0]
+    reference = analytic.bar_impact_stress(scene.bodies[0].material, scene.scales["U"])
+    layer = lambda k: float(-P[(x < -k * scene.dx) & (x > -(k + 1) * scene.dx)].mean() / reference)
+    assert abs(layer(0) - 0.841) < 0.005 and abs(layer(7) - 1) < 1.5 * 0.0006, (layer(0), layer(7))
+
+
 @pytest.mark.parametrize("dx,hardening,measured", [(0.002, 0.0, 1.0097), (0.001, 0.0, 1.0088), (0.001, 5e9, 1.0087)])
 def test_a_total_lagrangian_plastic_bar_carries_the_two_waves(dx, hardening, measured):
     s, _, solver = _pulse(dx=dx, formulation="tl", scheme="solid_plain", hardening_modulus=hardening, **ALUMINIUM)

@@ -41,4 +41,4 @@ def test_the_cracks_grow_from_the_notches_at_seventy_degrees():
 
 def test_at_the_default_hourglass_coefficient_the_cracks_stall():
     paths = _cracks(hourglass_alpha=10.0)
-    assert all(math.isnan(angle) or length < 0.03 for angle, length in paths), paths  # measured 19 mm
+    assert all(math.isnan(angle) or length < 0.028 for angle, length in paths), paths  # measured 19 mm

@@ -221,17 +221,17 @@ class InterfaceStress(Hook):
     force per area, the rate of the bar's momentum over its cross-section, d(sum m v_x)/dt / A."""
 
     def __init__(self, scene: Scene):
-        x = scene.fields["x"]
-        self.index = torch.nonzero(x[:, 0].abs() < scene.dx).flatten()  # the columns beside x = 0
+        self.index = torch.nonzero(scene.fields["x"][:, 0].abs() < scene.dx).flatten()  # the columns beside x = 0
+        self.by_contact = scene.bodies[0].formulation == "tl"
         self.bar = scene.body == 0
-        rho0 = scene.bodies[0].material.rho0
-        self.area = float(scene.fields["m"][self.bar].sum()) / (rho0 * float(x[self.bar, 0].max() - x[self.bar, 0].min() + scene.dx))
-        self._momentum = (scene.fields["m"][self.bar] * scene.fields["v"][self.bar, 0]).sum()
+        m = scene.fields["m"][self.bar]
+        self.area = float(m.sum()) / (scene.bodies[0].material.rho0 * scene.scales["L"])  # the bar's cross-section
+        self._momentum = (m * scene.fields["v"][self.bar, 0]).sum()
         self.times: list[float] = [0.0]
         self._stresses: list[torch.Tensor] = [torch.zeros((), dtype=torch.float64)]
 
     def on_step(self, state: State, dt: float) -> State:
-        if "P" in state:  # total-Lagrangian: the contact force per area
+        if self.by_contact:  # total-Lagrangian: the contact force per area
             momentum = (state["m"][self.bar] * state["v"][self.bar, 0]).sum().detach()
             sigma = (momentum - self._momentum.to(momentum)) / (dt * self.area)
             self._momentum = momentum

@@ -87,7 +87,7 @@ class BondFailure(SetTerm):
     relation = TL_RELATION
 
     def __call__(self, state: State, pc: PairCache):
-        if pc._index is not None:
+        if pc.pairs.count != state["bond"].shape[0]:
             raise ValueError("bond_failure acts on the whole reference pair source; a fracturing body must be "
                              "the only kind of total-Lagrangian relation in the scene")
         p = pc.pairs
